@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+project(gaitlab VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the simulator is 10-50x slower in Debug.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
+  message(WARNING
+    "\n*** gaitlab is being built as '${CMAKE_BUILD_TYPE}', not Release. ***\n"
+    "*** Simulations and benchmarks will be much slower; figures are not comparable. ***\n")
+endif()
+
+# Debian builds libSimTKcommon without NDEBUG, and Simbody's State classes change layout with
+# NDEBUG (StateImpl.h): code that includes Simbody headers must not define it, or the library
+# and our code disagree on object layout and crash. Optimise fully, keep NDEBUG undefined, and
+# switch Eigen's own assertions off instead.
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_definitions(EIGEN_NO_DEBUG GAITLAB_RELEASE_BUILD)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GAITLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GAITLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Third-party packages (all from Debian; see scripts/setup.sh).
+find_package(Simbody REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+# Project code is clean under -Wall -Wextra; third-party headers are SYSTEM.
+set(GAITLAB_WARNINGS -Wall -Wextra)
+
+include(cmake/GaitlabModule.cmake)
+
+add_subdirectory(lib)
+add_subdirectory(plant)
+add_subdirectory(gait)
+add_subdirectory(learn)
+add_subdirectory(app)
+
+if(GAITLAB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(test)
+endif()
+if(GAITLAB_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

@@ -1,0 +1,11 @@
+// Each subcommand registers itself on the root CLI::App.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace gaitlab::app {
+void RegisterInfo(CLI::App& root);
+void RegisterContact(CLI::App& root);
+void RegisterDynamics(CLI::App& root);
+void RegisterBench(CLI::App& root);
+}  // namespace gaitlab::app

@@ -1,0 +1,691 @@
+#include "learn/pi2.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "lib/random.h"
+
+namespace gaitlab {
+
+namespace {
+
+constexpr std::uint32_t kSampleStream = 1;  // stream `a` of the exploration noise
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+bool Fail(std::string* why, const std::string& message) {
+  if (why) *why = message;
+  return false;
+}
+
+// ---- bounds
+
+double Reflect(double x, double lo, double hi) {
+  if (x >= lo && x <= hi) return x;
+  if (std::isfinite(lo) && std::isfinite(hi)) {
+    const double width = hi - lo;
+    if (width <= 0) return lo;
+    double y = std::fmod(x - lo, 2.0 * width);
+    if (y < 0) y += 2.0 * width;
+    if (y > width) y = 2.0 * width - y;
+    return std::clamp(lo + y, lo, hi);
+  }
+  if (x < lo) return 2.0 * lo - x;  // only `lo` is finite here
+  return 2.0 * hi - x;              // only `hi` is finite here
+}
+
+void ApplyBounds(const Pi2Problem& p, const std::string& mode, Eigen::VectorXd* x) {
+  for (int j = 0; j < x->size(); ++j) {
+    double& v = (*x)[j];
+    v = mode == "clip" ? std::clamp(v, p.lower[j], p.upper[j]) : Reflect(v, p.lower[j], p.upper[j]);
+  }
+}
+
+// Symmetrises C and bounds its eigenvalues (or diagonal) to [lo^2, hi^2].
+Eigen::MatrixXd BoundCovariance(const Eigen::MatrixXd& c_in, double lo, double hi,
+                                bool diagonal_only) {
+  const double lo2 = lo * lo, hi2 = hi * hi;
+  if (diagonal_only) {
+    Eigen::VectorXd d = c_in.diagonal().cwiseMax(lo2).cwiseMin(hi2);
+    return d.asDiagonal();
+  }
+  const Eigen::MatrixXd c = 0.5 * (c_in + c_in.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(c);
+  const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(lo2).cwiseMin(hi2);
+  Eigen::MatrixXd out = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+  return 0.5 * (out + out.transpose());
+}
+
+// ---- json helpers (infinite bounds are written as the strings "inf" / "-inf")
+
+Json VectorToJson(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (int i = 0; i < v.size(); ++i) {
+    if (std::isfinite(v[i])) {
+      a.push_back(v[i]);
+    } else {
+      a.push_back(v[i] > 0 ? "inf" : "-inf");
+    }
+  }
+  return a;
+}
+
+Json MatrixToJson(const Eigen::MatrixXd& m) {
+  Json a = Json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    Json row = Json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    a.push_back(row);
+  }
+  return a;
+}
+
+const Json& Key(const Json& j, const char* key, const std::string& where) {
+  Require(j.is_object(), "PI2 state: " + where + " must be an object");
+  auto it = j.find(key);
+  Require(it != j.end(), "PI2 state: missing key " + where + "." + key);
+  return *it;
+}
+
+Eigen::VectorXd VectorFromJson(const Json& a, const std::string& where) {
+  Require(a.is_array(), "PI2 state: " + where + " must be a list of numbers");
+  Eigen::VectorXd v(static_cast<int>(a.size()));
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Json& x = a[i];
+    if (x.is_number()) {
+      v[static_cast<int>(i)] = x.get<double>();
+    } else if (x.is_string() && (x == "inf" || x == "-inf")) {
+      v[static_cast<int>(i)] = x == "inf" ? kInf : -kInf;
+    } else {
+      throw Error("PI2 state: " + where + " must be a list of numbers");
+    }
+  }
+  return v;
+}
+
+Eigen::MatrixXd MatrixFromJson(const Json& a, const std::string& where) {
+  Require(a.is_array(), "PI2 state: " + where + " must be a list of rows");
+  const int rows = static_cast<int>(a.size());
+  const int cols = rows > 0 ? static_cast<int>(a[0].size()) : 0;
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const Eigen::VectorXd row = VectorFromJson(a[r], where);
+    Require(row.size() == cols, "PI2 state: " + where + " has rows of different lengths");
+    m.row(r) = row.transpose();
+  }
+  return m;
+}
+
+int IntFromJson(const Json& j, const char* key, const std::string& where) {
+  const Json& x = Key(j, key, where);
+  Require(x.is_number_integer(), "PI2 state: " + where + "." + key + " must be an integer");
+  return x.get<int>();
+}
+
+Json ResultToJson(const Pi2RolloutCost& r) {
+  return Json{{"cost", r.cost},
+              {"step_costs", VectorToJson(r.step_costs)},
+              {"terminal_cost", r.terminal_cost},
+              {"activations", MatrixToJson(r.activations)}};
+}
+
+Pi2RolloutCost ResultFromJson(const Json& j, const std::string& where) {
+  Pi2RolloutCost r;
+  const Json& cost = Key(j, "cost", where);
+  const Json& terminal = Key(j, "terminal_cost", where);
+  Require(cost.is_number() && terminal.is_number(), "PI2 state: " + where + " costs must be numbers");
+  r.cost = cost.get<double>();
+  r.terminal_cost = terminal.get<double>();
+  r.step_costs = VectorFromJson(Key(j, "step_costs", where), where + ".step_costs");
+  r.activations = MatrixFromJson(Key(j, "activations", where), where + ".activations");
+  return r;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Options
+
+bool Pi2Options::IsValid(std::string* why) const {
+  if (mode != "episodic" && mode != "time_dependent")
+    return Fail(why, "mode must be \"episodic\" or \"time_dependent\" (got \"" + mode + "\")");
+  if (rollouts < 2) return Fail(why, "rollouts must be at least 2 (got " + Num(rollouts) + ")");
+  if (reused < 0 || reused > rollouts / 2)
+    return Fail(why, "reused must be in [0, rollouts/2] = [0, " + Num(rollouts / 2) + "] (got " +
+                         Num(reused) + ")");
+  if (updates < 0) return Fail(why, "updates must be >= 0 (got " + Num(updates) + ")");
+  if (!(eliteness > 0) || !std::isfinite(eliteness))
+    return Fail(why, "eliteness must be > 0 (got " + Num(eliteness) + ")");
+  if (seed < 0) return Fail(why, "seed must be >= 0 (got " + Num(seed) + ")");
+  if (!(initial_stddev > 0) || !std::isfinite(initial_stddev))
+    return Fail(why, "initial_stddev must be > 0 (got " + Num(initial_stddev) + ")");
+  if (noise_schedule != "constant" && noise_schedule != "geometric" && noise_schedule != "linear")
+    return Fail(why, "noise_schedule must be \"constant\", \"geometric\" or \"linear\" (got \"" +
+                         noise_schedule + "\")");
+  if (!(noise_decay > 0 && noise_decay <= 1))
+    return Fail(why, "noise_decay must be in (0, 1] (got " + Num(noise_decay) + ")");
+  if (!(noise_floor > 0 && noise_floor <= 1))
+    return Fail(why, "noise_floor must be in (0, 1] (got " + Num(noise_floor) + ")");
+  if (!(covariance_learning_rate > 0 && covariance_learning_rate <= 1))
+    return Fail(why, "covariance_learning_rate must be in (0, 1] (got " +
+                         Num(covariance_learning_rate) + ")");
+  if (!(covariance_min_stddev_ratio > 0) || !std::isfinite(covariance_min_stddev_ratio))
+    return Fail(why, "covariance_min_stddev_ratio must be > 0 (got " +
+                         Num(covariance_min_stddev_ratio) + ")");
+  if (!(covariance_max_stddev_ratio >= covariance_min_stddev_ratio) ||
+      !std::isfinite(covariance_max_stddev_ratio))
+    return Fail(why, "covariance_max_stddev_ratio must be finite and >= covariance_min_stddev_ratio (got " +
+                         Num(covariance_max_stddev_ratio) + ")");
+  if (bound_handling != "reflect" && bound_handling != "clip")
+    return Fail(why, "bound_handling must be \"reflect\" or \"clip\" (got \"" + bound_handling + "\")");
+  if (!(control_cost_weight >= 0) || !std::isfinite(control_cost_weight))
+    return Fail(why, "control_cost_weight must be >= 0 (got " + Num(control_cost_weight) + ")");
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------
+// Rollout results and summaries
+
+Pi2RolloutCost Pi2RolloutCost::Episodic(double cost) {
+  Pi2RolloutCost r;
+  r.cost = cost;
+  return r;
+}
+
+Pi2RolloutCost Pi2RolloutCost::TimeDependent(Eigen::VectorXd step_costs, double terminal_cost,
+                                             Eigen::MatrixXd activations) {
+  Pi2RolloutCost r;
+  r.step_costs = std::move(step_costs);
+  r.terminal_cost = terminal_cost;
+  r.activations = std::move(activations);
+  return r;
+}
+
+std::string Pi2UpdateSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "update " << update << ": best cost " << best_cost << " (rollout " << best_rollout
+    << "), ESS " << effective_sample_size << ", stddev " << stddev << ", " << evaluated_rollouts
+    << " evaluated, " << reused_rollouts << " reused, " << failed_rollouts << " failed";
+  return s.str();
+}
+
+// ------------------------------------------------------------------------------------------
+// Building blocks
+
+Eigen::VectorXd Pi2Weights(const Eigen::VectorXd& costs, double eliteness) {
+  const int k = static_cast<int>(costs.size());
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(k);
+  double lo = kInf, hi = -kInf;
+  int finite = 0;
+  for (int i = 0; i < k; ++i) {
+    if (!std::isfinite(costs[i])) continue;
+    lo = std::min(lo, costs[i]);
+    hi = std::max(hi, costs[i]);
+    ++finite;
+  }
+  if (finite == 0) return w;
+  const double range = hi - lo;
+  const double noise = 64.0 * std::numeric_limits<double>::epsilon() *
+                       std::max(std::abs(lo), std::abs(hi));
+  for (int i = 0; i < k; ++i) {
+    if (!std::isfinite(costs[i])) continue;
+    w[i] = range > noise ? std::exp(-eliteness * (costs[i] - lo) / range) : 1.0;
+  }
+  return w / w.sum();
+}
+
+double EffectiveSampleSize(const Eigen::VectorXd& weights) {
+  const double sq = weights.squaredNorm();
+  return sq > 0 ? 1.0 / sq : 0.0;
+}
+
+Eigen::MatrixXd Pi2Projection(const Eigen::VectorXd& g, const Eigen::MatrixXd& r_inverse) {
+  const Eigen::VectorXd rg = r_inverse * g;
+  const double d = g.dot(rg);
+  if (!(d > 1e-300)) return Eigen::MatrixXd::Zero(g.size(), g.size());
+  return rg * g.transpose() / d;
+}
+
+Eigen::VectorXd Pi2TemporalAverage(const Eigen::MatrixXd& step_updates,
+                                   const Eigen::MatrixXd& activations) {
+  Require(step_updates.rows() == activations.rows() && step_updates.cols() == activations.cols(),
+          "Pi2TemporalAverage: step updates and activations differ in shape");
+  const int n_steps = static_cast<int>(step_updates.rows());
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(step_updates.cols());
+  Eigen::VectorXd den = Eigen::VectorXd::Zero(step_updates.cols());
+  for (int i = 0; i < n_steps; ++i) {
+    const Eigen::VectorXd w = static_cast<double>(n_steps - i) * activations.row(i).cwiseAbs().transpose();
+    num += w.cwiseProduct(step_updates.row(i).transpose());
+    den += w;
+  }
+  Eigen::VectorXd out(num.size());
+  for (int j = 0; j < num.size(); ++j) out[j] = den[j] > 0 ? num[j] / den[j] : 0.0;
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
+// Optimizer
+
+Pi2Optimizer::Pi2Optimizer(Pi2Problem problem, Pi2Options options)
+    : options_(std::move(options)), problem_(std::move(problem)) {
+  Init();
+  mean_ = problem_.initial_mean;
+  const int n = dimension();
+  scaled_cov_ = Eigen::MatrixXd::Identity(n, n) * (options_.initial_stddev * options_.initial_stddev);
+  PrepareSamples();
+}
+
+void Pi2Optimizer::Init() {
+  std::string why;
+  const bool valid = options_.IsValid(&why);  // before `why` is read below
+  Require(valid, "invalid Pi2Options: " + why);
+  Pi2Problem& p = problem_;
+  const int n = static_cast<int>(p.initial_mean.size());
+  Require(n >= 1, "invalid Pi2Problem: initial_mean is empty");
+  auto name = [&p](int j) {
+    return j < static_cast<int>(p.names.size()) ? "'" + p.names[j] + "'" : "#" + std::to_string(j);
+  };
+  Require(p.names.empty() || static_cast<int>(p.names.size()) == n,
+          "invalid Pi2Problem: names has " + std::to_string(p.names.size()) + " entries, expected " +
+              std::to_string(n));
+  if (p.scale.size() == 0) p.scale = Eigen::VectorXd::Ones(n);
+  if (p.lower.size() == 0) p.lower = Eigen::VectorXd::Constant(n, -kInf);
+  if (p.upper.size() == 0) p.upper = Eigen::VectorXd::Constant(n, kInf);
+  Require(p.scale.size() == n, "invalid Pi2Problem: scale has " + std::to_string(p.scale.size()) +
+                                   " entries, expected " + std::to_string(n));
+  Require(p.lower.size() == n, "invalid Pi2Problem: lower has " + std::to_string(p.lower.size()) +
+                                   " entries, expected " + std::to_string(n));
+  Require(p.upper.size() == n, "invalid Pi2Problem: upper has " + std::to_string(p.upper.size()) +
+                                   " entries, expected " + std::to_string(n));
+  for (int j = 0; j < n; ++j) {
+    Require(std::isfinite(p.initial_mean[j]),
+            "invalid Pi2Problem: initial_mean of parameter " + name(j) + " is not finite");
+    Require(p.scale[j] > 0 && std::isfinite(p.scale[j]),
+            "invalid Pi2Problem: scale of parameter " + name(j) + " must be > 0 (got " +
+                Num(p.scale[j]) + ")");
+    Require(!std::isnan(p.lower[j]) && !std::isnan(p.upper[j]) && p.lower[j] <= p.upper[j],
+            "invalid Pi2Problem: lower > upper for parameter " + name(j));
+    Require(p.lower[j] <= p.initial_mean[j] && p.initial_mean[j] <= p.upper[j],
+            "invalid Pi2Problem: initial_mean of parameter " + name(j) + " (" +
+                Num(p.initial_mean[j]) + ") is outside [lower, upper]");
+  }
+  if (p.block_sizes.empty()) p.block_sizes = {n};
+  int total = 0;
+  for (int b : p.block_sizes) {
+    Require(b >= 1, "invalid Pi2Problem: block_sizes must be >= 1");
+    total += b;
+  }
+  Require(total == n, "invalid Pi2Problem: block_sizes sum to " + std::to_string(total) +
+                          ", expected " + std::to_string(n));
+}
+
+double Pi2Optimizer::ScheduleStddev(int update) const {
+  const Pi2Options& o = options_;
+  double factor = 1.0;
+  if (o.noise_schedule == "geometric") {
+    factor = std::pow(o.noise_decay, update);
+  } else if (o.noise_schedule == "linear") {
+    factor = o.updates > 0 ? 1.0 - static_cast<double>(update) / o.updates : 0.0;
+  }
+  return o.initial_stddev * std::max(o.noise_floor, factor);
+}
+
+Eigen::MatrixXd Pi2Optimizer::Covariance() const {
+  return problem_.scale.asDiagonal() * scaled_cov_ * problem_.scale.asDiagonal();
+}
+
+void Pi2Optimizer::PrepareSamples() {
+  const int n = dimension();
+  const int k_total = options_.rollouts;
+  if (!options_.covariance_adaptation) {
+    const double s = ScheduleStddev(update_);
+    scaled_cov_ = Eigen::MatrixXd::Identity(n, n) * (s * s);
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(scaled_cov_);
+  Require(llt.info() == Eigen::Success, "Pi2Optimizer: exploration covariance is not positive definite");
+  const Eigen::MatrixXd factor = problem_.scale.asDiagonal() * Eigen::MatrixXd(llt.matrixL());
+
+  samples_.assign(k_total, Pi2Sample{});
+  for (int k = 0; k < k_total; ++k) {
+    Pi2Sample& s = samples_[k];
+    s.update = update_;
+    s.rollout = k;
+    if (k < static_cast<int>(elites_.size())) {
+      const Elite& e = elites_[k];
+      s.theta = e.theta;
+      s.reused = true;
+      s.origin_update = e.origin_update;
+      s.origin_rollout = e.origin_rollout;
+      s.needs_evaluation = options_.reevaluate_reused || !e.has_result;
+    } else {
+      RandomStream rng(static_cast<std::uint64_t>(options_.seed), kSampleStream,
+                       static_cast<std::uint32_t>(update_), static_cast<std::uint32_t>(k));
+      s.theta = mean_ + factor * rng.NormalVector(n);
+      ApplyBounds(problem_, options_.bound_handling, &s.theta);
+      s.reused = false;
+      s.origin_update = update_;
+      s.origin_rollout = k;
+      s.needs_evaluation = true;
+    }
+  }
+}
+
+Pi2UpdateSummary Pi2Optimizer::Update(const std::vector<Pi2RolloutCost>& results) {
+  const int n = dimension();
+  const int k_total = options_.rollouts;
+  Require(static_cast<int>(results.size()) == k_total,
+          "Pi2Optimizer::Update: got " + std::to_string(results.size()) + " results for " +
+              std::to_string(k_total) + " samples");
+  const bool episodic = options_.mode == "episodic";
+
+  // The result used for each slot: the caller's, or the stored one of a reused sample.
+  std::vector<const Pi2RolloutCost*> res(k_total);
+  for (int k = 0; k < k_total; ++k) {
+    res[k] = samples_[k].needs_evaluation ? &results[k] : &elites_[k].result;
+  }
+  int n_steps = 0;
+  if (!episodic) {
+    for (int k = 0; k < k_total; ++k) {
+      const Pi2RolloutCost& r = *res[k];
+      const std::string where = "Pi2Optimizer::Update: rollout " + std::to_string(k);
+      Require(r.step_costs.size() >= 1, where + " has no step costs (time_dependent mode)");
+      if (k == 0) n_steps = static_cast<int>(r.step_costs.size());
+      Require(r.step_costs.size() == n_steps,
+              where + " has " + std::to_string(r.step_costs.size()) + " steps, rollout 0 has " +
+                  std::to_string(n_steps));
+      Require(r.activations.rows() == n_steps && r.activations.cols() == n,
+              where + ": activations are " + std::to_string(r.activations.rows()) + "x" +
+                  std::to_string(r.activations.cols()) + ", expected " + std::to_string(n_steps) +
+                  "x" + std::to_string(n));
+      Require(r.activations.allFinite(), where + ": activations are not finite");
+    }
+  }
+
+  Pi2UpdateSummary sum;
+  sum.update = update_;
+  sum.mean_before = mean_;
+  sum.covariance_before = Covariance();
+  const Eigen::VectorXd& scale = problem_.scale;
+  const Eigen::VectorXd r_diag =
+      options_.control_cost_weight * scale.cwiseInverse().cwiseAbs2();  // R = w diag(1/s^2)
+  const bool control = options_.control_cost_weight > 0;
+
+  std::vector<Eigen::VectorXd> eps(k_total);
+  for (int k = 0; k < k_total; ++k) eps[k] = samples_[k].theta - mean_;
+
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
+  // Covariance estimate (scaled units) from the *fresh* samples only, their weights renormalised:
+  // a reused elite sits next to the new mean with a large weight and would collapse it.
+  Eigen::MatrixXd cov_samples = Eigen::MatrixXd::Zero(n, n);
+  double cov_weight = 0.0;
+  Eigen::VectorXd costs(k_total), weights(k_total);
+
+  if (episodic) {
+    for (int k = 0; k < k_total; ++k) {
+      costs[k] = res[k]->cost;
+      if (control) costs[k] += 0.5 * samples_[k].theta.dot(r_diag.cwiseProduct(samples_[k].theta));
+    }
+    weights = Pi2Weights(costs, options_.eliteness);
+    for (int k = 0; k < k_total; ++k) {
+      if (weights[k] == 0) continue;
+      delta += weights[k] * eps[k];
+      if (samples_[k].reused) continue;
+      const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
+      cov_samples += weights[k] * e * e.transpose();
+      cov_weight += weights[k];
+    }
+  } else {
+    const Eigen::MatrixXd sigma = Covariance();
+    const int n_blocks = static_cast<int>(problem_.block_sizes.size());
+    // Projected noise M_ik eps_k for every rollout k and step i.
+    std::vector<Eigen::MatrixXd> projected(k_total, Eigen::MatrixXd::Zero(n_steps, n));
+    Eigen::MatrixXd cost_to_go(n_steps, k_total);
+    for (int k = 0; k < k_total; ++k) {
+      const Pi2RolloutCost& r = *res[k];
+      Eigen::VectorXd control_cost = Eigen::VectorXd::Zero(n_steps);
+      for (int i = 0; i < n_steps; ++i) {
+        int start = 0;
+        for (int b = 0; b < n_blocks; ++b) {
+          const int size = problem_.block_sizes[b];
+          const Eigen::VectorXd g = r.activations.row(i).segment(start, size).transpose();
+          const Eigen::VectorXd sg = sigma.block(start, start, size, size) * g;
+          const double d = g.dot(sg);
+          if (d > 1e-300) {
+            projected[k].row(i).segment(start, size) =
+                (sg * (g.dot(eps[k].segment(start, size)) / d)).transpose();
+          }
+          start += size;
+        }
+        if (control) {
+          const Eigen::VectorXd th = mean_ + projected[k].row(i).transpose();
+          control_cost[i] = 0.5 * th.dot(r_diag.cwiseProduct(th));
+        }
+      }
+      // S_i = phi + sum_{j>=i} q_j + sum_{j>=i+1} control_j, accumulated backwards.
+      double q_acc = r.terminal_cost, c_acc = 0.0;
+      for (int i = n_steps - 1; i >= 0; --i) {
+        q_acc += r.step_costs[i];
+        cost_to_go(i, k) = q_acc + c_acc;
+        c_acc += control_cost[i];
+      }
+    }
+    sum.step_weights.resize(n_steps, k_total);
+    Eigen::MatrixXd step_updates = Eigen::MatrixXd::Zero(n_steps, n);
+    Eigen::MatrixXd mean_activation = Eigen::MatrixXd::Zero(n_steps, n);
+    for (int i = 0; i < n_steps; ++i) {
+      const Eigen::VectorXd p = Pi2Weights(cost_to_go.row(i).transpose(), options_.eliteness);
+      sum.step_weights.row(i) = p.transpose();
+      const double time_weight = static_cast<double>(n_steps - i);
+      for (int k = 0; k < k_total; ++k) {
+        mean_activation.row(i) += res[k]->activations.row(i).cwiseAbs() / k_total;
+        if (p[k] == 0) continue;
+        step_updates.row(i) += p[k] * projected[k].row(i);
+        if (options_.covariance_adaptation && !samples_[k].reused) {
+          const Eigen::VectorXd e = projected[k].row(i).transpose().cwiseQuotient(scale);
+          cov_samples += (time_weight * p[k]) * e * e.transpose();
+          cov_weight += time_weight * p[k];
+        }
+      }
+    }
+    delta = Pi2TemporalAverage(step_updates, mean_activation);
+    costs = cost_to_go.row(0).transpose();
+    weights = sum.step_weights.row(0).transpose();
+  }
+
+  const bool any_weight = weights.sum() > 0;
+  if (any_weight) {
+    mean_ += delta;
+    for (int j = 0; j < n; ++j) mean_[j] = std::clamp(mean_[j], problem_.lower[j], problem_.upper[j]);
+    if (options_.covariance_adaptation && cov_weight > 0) {
+      cov_samples /= cov_weight;
+      const double lr = options_.covariance_learning_rate;
+      const Eigen::MatrixXd blended = (1.0 - lr) * scaled_cov_ + lr * cov_samples;
+      scaled_cov_ = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
+                                    options_.covariance_max_stddev_ratio * options_.initial_stddev,
+                                    options_.covariance_diagonal_only);
+    }
+  }
+
+  // Summary of this update.
+  sum.costs.assign(costs.data(), costs.data() + k_total);
+  sum.weights.assign(weights.data(), weights.data() + k_total);
+  sum.effective_sample_size = EffectiveSampleSize(weights);
+  for (int k = 0; k < k_total; ++k) {
+    if (samples_[k].reused) ++sum.reused_rollouts;
+    if (samples_[k].needs_evaluation) ++sum.evaluated_rollouts;
+    if (!std::isfinite(costs[k])) {
+      ++sum.failed_rollouts;
+    } else if (sum.best_rollout < 0 || costs[k] < sum.best_cost) {
+      sum.best_rollout = k;
+      sum.best_cost = costs[k];
+    }
+  }
+
+  // The best `reused` samples with finite costs, in order of cost (ties: lower slot first).
+  std::vector<int> order;
+  for (int k = 0; k < k_total; ++k)
+    if (std::isfinite(costs[k])) order.push_back(k);
+  std::stable_sort(order.begin(), order.end(), [&costs](int a, int b) { return costs[a] < costs[b]; });
+  order.resize(std::min<size_t>(order.size(), static_cast<size_t>(options_.reused)));
+  std::vector<Elite> next;
+  for (int k : order) {
+    Elite e;
+    e.theta = samples_[k].theta;
+    e.origin_update = samples_[k].origin_update;
+    e.origin_rollout = samples_[k].origin_rollout;
+    if (!options_.reevaluate_reused) {
+      e.has_result = true;
+      e.result = *res[k];
+    }
+    next.push_back(std::move(e));
+  }
+  elites_ = std::move(next);
+
+  ++update_;
+  PrepareSamples();
+  sum.mean = mean_;
+  sum.covariance = Covariance();
+  sum.stddev = std::sqrt(scaled_cov_.trace() / n);
+  return sum;
+}
+
+std::vector<Pi2UpdateSummary> Pi2Optimizer::Optimize(const Pi2CostFunction& cost, int threads,
+                                                     const Pi2UpdateCallback& on_update) {
+  Require(static_cast<bool>(cost), "Pi2Optimizer::Optimize: no cost function");
+  Require(threads >= 0, "Pi2Optimizer::Optimize: threads must be >= 0 (got " +
+                            std::to_string(threads) + ")");
+  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<Pi2UpdateSummary> out;
+  while (!done()) {
+    const std::vector<Pi2Sample>& samples = samples_;
+    std::vector<int> todo;
+    for (const Pi2Sample& s : samples)
+      if (s.needs_evaluation) todo.push_back(s.rollout);
+    std::vector<Pi2RolloutCost> results(samples.size());
+    std::vector<std::exception_ptr> errors(samples.size());
+    std::atomic<size_t> next{0};
+    auto worker = [&](int thread) {
+      for (size_t t = next++; t < todo.size(); t = next++) {
+        const int k = todo[t];
+        try {
+          results[k] = cost(samples[k].theta, Pi2RolloutInfo{update_, k, thread});
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      }
+    };
+    const int n_workers = std::min<int>(threads, static_cast<int>(todo.size()));
+    if (n_workers <= 1) {
+      worker(0);
+    } else {
+      std::vector<std::thread> pool;
+      for (int t = 0; t < n_workers; ++t) pool.emplace_back(worker, t);
+      for (std::thread& th : pool) th.join();
+    }
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);  // the lowest slot's error, whatever the thread count
+    out.push_back(Update(results));
+    if (on_update) on_update(*this, out.back());
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
+// Checkpoint state
+
+Json Pi2Optimizer::ToJson() const {
+  Json problem{{"initial_mean", VectorToJson(problem_.initial_mean)},
+               {"scale", VectorToJson(problem_.scale)},
+               {"lower", VectorToJson(problem_.lower)},
+               {"upper", VectorToJson(problem_.upper)},
+               {"block_sizes", problem_.block_sizes},
+               {"names", problem_.names}};
+  Json elites = Json::array();
+  for (const Elite& e : elites_) {
+    Json je{{"theta", VectorToJson(e.theta)},
+            {"origin_update", e.origin_update},
+            {"origin_rollout", e.origin_rollout}};
+    if (e.has_result) je["result"] = ResultToJson(e.result);
+    elites.push_back(je);
+  }
+  return Json{{"format", "gaitlab.pi2_state"},
+              {"version", 1},
+              {"options", gaitlab::ToJson(options_)},
+              {"problem", problem},
+              {"update", update_},
+              {"mean", VectorToJson(mean_)},
+              {"scaled_covariance", MatrixToJson(scaled_cov_)},
+              {"elites", elites}};
+}
+
+Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
+  Require(state.is_object(), "PI2 state must be a JSON object");
+  const Json& format = Key(state, "format", "state");
+  Require(format == "gaitlab.pi2_state", "PI2 state: format must be \"gaitlab.pi2_state\"");
+  Require(IntFromJson(state, "version", "state") == 1, "PI2 state: unsupported version");
+  Pi2Optimizer opt;
+  try {
+    gaitlab::FromJson(Key(state, "options", "state"), "pi2", &opt.options_);
+  } catch (const Error&) {
+    // Name the bad field ourselves: the generic message may not carry IsValid's reason.
+    std::string why;
+    if (!opt.options_.IsValid(&why)) throw Error("PI2 state: invalid options: " + why);
+    throw;
+  }
+  const Json& jp = Key(state, "problem", "state");
+  opt.problem_.initial_mean = VectorFromJson(Key(jp, "initial_mean", "problem"), "problem.initial_mean");
+  opt.problem_.scale = VectorFromJson(Key(jp, "scale", "problem"), "problem.scale");
+  opt.problem_.lower = VectorFromJson(Key(jp, "lower", "problem"), "problem.lower");
+  opt.problem_.upper = VectorFromJson(Key(jp, "upper", "problem"), "problem.upper");
+  try {
+    opt.problem_.block_sizes = Key(jp, "block_sizes", "problem").get<std::vector<int>>();
+    opt.problem_.names = Key(jp, "names", "problem").get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("PI2 state: problem.block_sizes/names: ") + e.what());
+  }
+  opt.Init();
+  const int n = static_cast<int>(opt.problem_.initial_mean.size());
+  opt.update_ = IntFromJson(state, "update", "state");
+  Require(opt.update_ >= 0, "PI2 state: update must be >= 0");
+  opt.mean_ = VectorFromJson(Key(state, "mean", "state"), "mean");
+  Require(opt.mean_.size() == n && opt.mean_.allFinite(), "PI2 state: mean must hold " +
+                                                              std::to_string(n) + " finite numbers");
+  opt.scaled_cov_ = MatrixFromJson(Key(state, "scaled_covariance", "state"), "scaled_covariance");
+  Require(opt.scaled_cov_.rows() == n && opt.scaled_cov_.cols() == n && opt.scaled_cov_.allFinite(),
+          "PI2 state: scaled_covariance must be a finite " + std::to_string(n) + "x" +
+              std::to_string(n) + " matrix");
+  const Json& elites = Key(state, "elites", "state");
+  Require(elites.is_array() && static_cast<int>(elites.size()) <= opt.options_.reused,
+          "PI2 state: elites must be a list of at most options.reused entries");
+  for (size_t i = 0; i < elites.size(); ++i) {
+    const std::string where = "elites[" + std::to_string(i) + "]";
+    Elite e;
+    e.theta = VectorFromJson(Key(elites[i], "theta", where), where + ".theta");
+    Require(e.theta.size() == n, "PI2 state: " + where + ".theta must hold " + std::to_string(n) + " numbers");
+    e.origin_update = IntFromJson(elites[i], "origin_update", where);
+    e.origin_rollout = IntFromJson(elites[i], "origin_rollout", where);
+    if (elites[i].contains("result")) {
+      e.has_result = true;
+      e.result = ResultFromJson(elites[i]["result"], where + ".result");
+    }
+    opt.elites_.push_back(std::move(e));
+  }
+  opt.PrepareSamples();
+  return opt;
+}
+
+}  // namespace gaitlab

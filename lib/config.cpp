@@ -1,0 +1,147 @@
+#include "lib/config.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace gaitlab {
+namespace config_detail {
+
+double ParseDouble(const std::string& text, const std::string& where) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  Require(end != begin && *end == '\0' && errno == 0,
+          "parameter " + where + ": '" + text + "' is not a number");
+  CheckFinite(v, where);
+  return v;
+}
+
+long ParseInt(const std::string& text, const std::string& where) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(begin, &end, 10);
+  Require(end != begin && *end == '\0' && errno == 0,
+          "parameter " + where + ": '" + text + "' is not an integer");
+  return v;
+}
+
+bool ParseBool(const std::string& text, const std::string& where) {
+  if (text == "true" || text == "1" || text == "on" || text == "yes") return true;
+  if (text == "false" || text == "0" || text == "off" || text == "no") return false;
+  throw Error("parameter " + where + ": '" + text + "' is not true/false");
+}
+
+std::vector<double> ParseDoubleList(const std::string& text, const std::string& where) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(ParseDouble(item, where));
+  return out;
+}
+
+void CheckFinite(double value, const std::string& where) {
+  Require(std::isfinite(value), "parameter " + where + " is not finite");
+}
+
+namespace {
+Json YamlToJson(const YAML::Node& n, const std::string& path) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      return nullptr;
+    case YAML::NodeType::Scalar: {
+      const std::string s = n.Scalar();
+      if (n.Tag() == "!") return s;  // quoted scalar stays a string
+      if (s == "true" || s == "True") return true;
+      if (s == "false" || s == "False") return false;
+      char* end = nullptr;
+      const long iv = std::strtol(s.c_str(), &end, 10);
+      if (!s.empty() && *end == '\0') return iv;
+      const double dv = std::strtod(s.c_str(), &end);
+      if (!s.empty() && *end == '\0') return dv;
+      return s;
+    }
+    case YAML::NodeType::Sequence: {
+      Json a = Json::array();
+      for (const auto& x : n) a.push_back(YamlToJson(x, path));
+      return a;
+    }
+    case YAML::NodeType::Map: {
+      Json o = Json::object();
+      for (const auto& kv : n) o[kv.first.as<std::string>()] = YamlToJson(kv.second, path);
+      return o;
+    }
+  }
+  return nullptr;
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+}  // namespace config_detail
+
+Json ReadConfigFile(const std::string& path) {
+  std::ifstream in(path);
+  Require(in.good(), "cannot open config file '" + path + "'");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  if (config_detail::EndsWith(path, ".yaml") || config_detail::EndsWith(path, ".yml")) {
+    try {
+      return config_detail::YamlToJson(YAML::Load(buf.str()), path);
+    } catch (const YAML::Exception& e) {
+      throw Error("config file '" + path + "': " + e.what());
+    }
+  }
+  try {
+    return Json::parse(buf.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw Error("config file '" + path + "': " + e.what());
+  }
+}
+
+void ConfigSet::LoadFile(const std::string& path) { Load(ReadConfigFile(path), path); }
+
+void ConfigSet::Load(const Json& j, const std::string& source) {
+  Require(j.is_object(), "config '" + source + "' must be an object of parameter groups");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    auto e = entries_.find(it.key());
+    Require(e != entries_.end(), "config '" + source + "': unknown parameter group '" + it.key() + "'");
+    e->second.from_json(it.value());
+  }
+}
+
+void ConfigSet::ApplySet(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  Require(eq != std::string::npos && dot != std::string::npos && dot < eq,
+          "--set expects group.field=value, got '" + assignment + "'");
+  const std::string group = assignment.substr(0, dot);
+  auto e = entries_.find(group);
+  Require(e != entries_.end(), "--set: unknown parameter group '" + group + "'");
+  e->second.override_field(assignment.substr(dot + 1, eq - dot - 1), assignment.substr(eq + 1));
+}
+
+Json ConfigSet::ToJson() const {
+  Json out = Json::object();
+  for (const auto& [name, e] : entries_) out[name] = e.to_json();
+  return out;
+}
+
+std::vector<std::string> ConfigSet::Describe() const {
+  std::vector<std::string> lines;
+  for (const auto& [name, e] : entries_) {
+    auto l = e.describe();
+    lines.insert(lines.end(), l.begin(), l.end());
+  }
+  return lines;
+}
+
+}  // namespace gaitlab

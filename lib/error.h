@@ -1,0 +1,24 @@
+// Error types shared by every module.
+//
+// Bad user input (files, names, parameter values) throws gaitlab::Error with a message that
+// names the culprit (file, link, joint, field).  Numerical outcomes that a caller must handle
+// (a diverged simulation, a fall) are *not* exceptions: they come back in result structs.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace gaitlab {
+
+/// User-facing error: the message is one line that names what was wrong.
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// Throws Error(message) unless `condition` holds.
+inline void Require(bool condition, const std::string& message) {
+  if (!condition) throw Error(message);
+}
+
+}  // namespace gaitlab

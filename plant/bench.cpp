@@ -1,0 +1,141 @@
+#include "plant/bench.h"
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+
+#include "plant/scenarios.h"
+
+namespace gaitlab {
+
+using SimTK::Vec3;
+using SimTK::Vector;
+
+namespace {
+
+// Tracks per-foot slip: the integral of the contact point's tangential speed over a stance.
+struct SlipMeter {
+  std::vector<double> current;
+  std::vector<bool> was_in_contact;
+  double max = 0, sum = 0;
+  int phases = 0;
+  explicit SlipMeter(int feet) : current(feet, 0.0), was_in_contact(feet, false) {}
+  void Sample(const Plant& plant, double dt, bool record) {
+    for (int f = 0; f < plant.NumFeet(); ++f) {
+      const ContactSample c = plant.FootContact(f);
+      if (c.in_contact) {
+        current[f] += c.slip_velocity_G.norm() * dt;
+      } else if (was_in_contact[f]) {
+        if (record) {
+          max = std::max(max, current[f]);
+          sum += current[f];
+          ++phases;
+        }
+        current[f] = 0;
+      }
+      was_in_contact[f] = c.in_contact;
+    }
+  }
+};
+
+template <class TorqueFn>
+BenchFigures Loop(const std::string& name, Plant& plant, double duration, TorqueFn torques) {
+  BenchFigures out;
+  out.name = name;
+  const double z0 = plant.BasePose().p()[2];
+  const int ticks = static_cast<int>(std::llround(duration / plant.Params().sim.control_period));
+  const long steps0 = plant.NumSteps(), evals0 = plant.NumEvaluations();
+  SlipMeter slip(plant.NumFeet());
+  const double dt = plant.Params().sim.control_period;
+  double wall = 0;
+  int done = 0;
+  for (int k = 0; k < ticks; ++k) {
+    const Vector tau = torques(plant);
+    const auto t0 = std::chrono::steady_clock::now();
+    out.status = plant.Step(tau);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++done;
+    if (!out.status.ok()) break;
+    slip.Sample(plant, dt, plant.Time() > 0.5);
+    if (plant.BasePose().p()[2] < 0.5 * z0) out.fell = true;
+  }
+  out.sim_time = done * dt;
+  out.wall_time = wall;
+  out.rtf = wall > 0 ? out.sim_time / wall : 0;
+  out.steps_per_second = wall > 0 ? (plant.NumSteps() - steps0) / wall : 0;
+  out.evals_per_tick = done > 0 ? double(plant.NumEvaluations() - evals0) / done : 0;
+  out.max_stance_slip = slip.max;
+  out.stance_phases = slip.phases;
+  out.mean_stance_slip = slip.phases ? slip.sum / slip.phases : 0;
+  return out;
+}
+
+// Joints on the chain from foot f up to the root, as joint indices.
+std::vector<int> LegJoints(const Plant& plant, int foot) {
+  std::vector<int> out;
+  for (int b = plant.Model().feet[foot].body; b > 0; b = plant.Model().bodies[b].parent)
+    for (int j = 0; j < plant.NumJoints(); ++j)
+      if (plant.JointSpec(j).link == plant.Model().bodies[b].link) out.push_back(j);
+  return out;
+}
+
+}  // namespace
+
+BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration) {
+  Plant plant(std::move(model), params);
+  const JointHold hold = StandOnGround(plant, 0.0);
+  return Loop("stand", plant, duration, [&](const Plant& p) { return hold.Torques(p); });
+}
+
+BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
+                              double frequency, double lift) {
+  Plant plant(std::move(model), params);
+  JointHold hold = StandOnGround(plant, 0.0);
+  const int nf = plant.NumFeet();
+  // Diagonal pairs from the feet's positions in the base frame: (front-left, hind-right) vs the rest.
+  const SimTK::Transform X_GB = plant.BasePose();
+  std::vector<int> pair(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Vec3 p_B = ~X_GB * plant.FootPosition(f);
+    pair[f] = (p_B[0] > 0) == (p_B[1] > 0) ? 0 : 1;
+  }
+  // Feed-forward with each pair in stance, and the joint offsets lifting each foot by `lift`.
+  std::vector<Vector> ff(2);
+  for (int s = 0; s < 2; ++s) {
+    std::vector<bool> stance(nf);
+    for (int f = 0; f < nf; ++f) stance[f] = pair[f] == s;
+    ff[s] = SolveStaticStance(plant, stance).joint_torques;
+  }
+  std::vector<Vector> lift_dq(nf, Vector(plant.NumJoints(), 0.0));
+  for (int f = 0; f < nf; ++f) {
+    const SimTK::Matrix J = plant.FootJacobian(f);
+    const std::vector<int> leg = LegJoints(plant, f);
+    Eigen::MatrixXd Jl(3, leg.size());
+    for (size_t k = 0; k < leg.size(); ++k)
+      for (int r = 0; r < 3; ++r) Jl(r, k) = J(r, plant.JointU(leg[k]));
+    const Eigen::VectorXd dq = Jl.completeOrthogonalDecomposition().solve(Eigen::Vector3d(0, 0, lift));
+    for (size_t k = 0; k < leg.size(); ++k) lift_dq[f][leg[k]] = dq(k);
+  }
+  const Vector q_home = hold.q_ref;
+  const double w = 2 * M_PI * frequency;
+  return Loop("trot_pattern", plant, duration, [&](const Plant& p) {
+    const double t = p.Time();
+    const double phase = std::sin(w * t);
+    const int swinging = phase >= 0 ? 0 : 1;  // pair 0 swings during the first half cycle
+    const double a = std::abs(phase);
+    Vector q_ref = q_home, qd_ref(p.NumJoints(), 0.0);
+    for (int f = 0; f < nf; ++f)
+      if (pair[f] == swinging) {
+        q_ref += a * lift_dq[f];
+        qd_ref += (w * std::cos(w * t) * (phase >= 0 ? 1 : -1)) * lift_dq[f];
+      }
+    hold.tau_ff = ff[1 - swinging];
+    const Vector q = p.JointPositions(), qd = p.JointVelocities();
+    Vector tau(p.NumJoints());
+    for (int j = 0; j < p.NumJoints(); ++j)
+      tau[j] = hold.tau_ff[j] + hold.kp[j] * (q_ref[j] - q[j]) + hold.kd[j] * (qd_ref[j] - qd[j]);
+    return tau;
+  });
+}
+
+}  // namespace gaitlab

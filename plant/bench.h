@@ -1,0 +1,33 @@
+// Plant benchmarks behind `gaitlab bench`: real-time factor of HyQ (or any quadruped) standing
+// under joint PD, and with diagonal leg pairs swinging (a trot pattern without a gait
+// controller), plus the foot slip measured during stance.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "plant/plant.h"
+
+namespace gaitlab {
+
+struct BenchFigures {
+  std::string name;
+  double sim_time = 0;          ///< s simulated
+  double wall_time = 0;         ///< s of wall clock for the stepping loop
+  double rtf = 0;               ///< sim_time / wall_time
+  double steps_per_second = 0;  ///< integrator steps per wall-clock second
+  double evals_per_tick = 0;    ///< dynamics realizations per control tick
+  double max_stance_slip = 0;   ///< m, largest slip distance of a foot within one stance
+  double mean_stance_slip = 0;  ///< m, mean over stance phases
+  int stance_phases = 0;
+  bool fell = false;            ///< base dropped below half its start height
+  StepResult status;
+};
+
+/// Standing still on all feet under joint PD + static gravity compensation.
+BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration);
+/// Diagonal pairs lift their feet alternately (`frequency` Hz, 50% duty, `lift` m) under joint PD.
+BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
+                              double frequency = 2.0, double lift = 0.08);
+
+}  // namespace gaitlab

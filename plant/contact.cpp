@@ -1,0 +1,132 @@
+#include "plant/contact.h"
+
+#include <cmath>
+
+namespace gaitlab {
+
+using SimTK::Vec3;
+
+FootContactForce::FootContactForce(const SimTK::SimbodyMatterSubsystem& matter,
+                                   const SimTK::GeneralForceSubsystem& forces,
+                                   std::vector<ContactSphere> spheres, const ContactParams& contact,
+                                   const GroundParams& ground)
+    : matter_(matter), forces_(forces), spheres_(std::move(spheres)), p_(contact),
+      n_G_(Vec3(-std::sin(ground.slope), 0, std::cos(ground.slope))), p_GO_(0, 0, ground.height) {}
+
+void FootContactForce::realizeTopology(SimTK::State& state) const {
+  anchors_index_ = forces_.allocateDiscreteVariable(
+      state, SimTK::Stage::Dynamics, new SimTK::Value<std::vector<ContactAnchor>>(
+                                         std::vector<ContactAnchor>(spheres_.size())));
+}
+
+const std::vector<ContactAnchor>& FootContactForce::Anchors(const SimTK::State& state) const {
+  return SimTK::Value<std::vector<ContactAnchor>>::downcast(
+             forces_.getDiscreteVariable(state, anchors_index_))
+      .get();
+}
+
+std::vector<ContactAnchor>& FootContactForce::UpdAnchors(SimTK::State& state) const {
+  return SimTK::Value<std::vector<ContactAnchor>>::updDowncast(
+             forces_.updDiscreteVariable(state, anchors_index_))
+      .upd();
+}
+
+ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
+  const ContactSphere& s = spheres_[i];
+  const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
+  ContactSample out;
+  const Vec3 p_GS = body.findStationLocationInGround(state, s.p_BS);
+  out.penetration = s.radius - HeightAbove(p_GS);
+  if (out.penetration <= 0) return out;
+  // Contact point: middle of the overlap, below the centre along the normal.
+  const Vec3 p_GC = p_GS - (s.radius - 0.5 * out.penetration) * n_G_;
+  out.p_GC = p_GC;
+  const Vec3 p_BC = body.findStationAtGroundPoint(state, p_GC);
+  const Vec3 v_GC = body.findStationVelocityInGround(state, p_BC);
+  const double pen_rate = -(~n_G_ * v_GC);
+  const double k = (4.0 / 3.0) * p_.stiffness * std::sqrt(s.radius);
+  const double fn = k * std::pow(out.penetration, 1.5) * (1 + 1.5 * p_.dissipation * pen_rate);
+  if (fn <= 0) return out;  // separating faster than the dissipation allows: no pull
+  out.in_contact = true;
+  out.normal_force = fn;
+  const Vec3 v_t = v_GC - (~n_G_ * v_GC) * n_G_;
+  out.slip_velocity_G = v_t;
+
+  Vec3 f_t(0);
+  const ContactAnchor& a = Anchors(state)[i];
+  const double k_t = fn / p_.stick_length;
+  if (a.active) {
+    Vec3 stretch = p_GC - a.p_GA;
+    stretch -= (~n_G_ * stretch) * n_G_;
+    f_t = -k_t * stretch - k_t * p_.tangential_time * v_t;
+    out.sliding = a.sliding;
+  } else {
+    // First touch since the last update: damping only, anchored where it touched.
+    f_t = -k_t * p_.tangential_time * v_t;
+  }
+  const double cap = (out.sliding ? p_.dynamic_friction : p_.static_friction) * fn;
+  const double mag = f_t.norm();
+  if (mag > cap) f_t *= cap / mag;
+  out.force_G = fn * n_G_ + f_t;
+  return out;
+}
+
+void FootContactForce::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
+                                 SimTK::Vector_<Vec3>&, SimTK::Vector&) const {
+  for (int i = 0; i < NumSpheres(); ++i) {
+    const ContactSample c = Sample(state, i);
+    if (!c.in_contact) continue;
+    const SimTK::MobilizedBody& body = matter_.getMobilizedBody(spheres_[i].body);
+    const Vec3 r = c.p_GC - body.getBodyOriginLocation(state);
+    bodyForces[spheres_[i].body] += SimTK::SpatialVec(r % c.force_G, c.force_G);
+  }
+}
+
+SimTK::Real FootContactForce::calcPotentialEnergy(const SimTK::State& state) const {
+  double pe = 0;
+  for (const ContactSphere& s : spheres_) {
+    const Vec3 p_GS = matter_.getMobilizedBody(s.body).findStationLocationInGround(state, s.p_BS);
+    const double d = s.radius - HeightAbove(p_GS);
+    if (d > 0) pe += 0.4 * (4.0 / 3.0) * p_.stiffness * std::sqrt(s.radius) * std::pow(d, 2.5);
+  }
+  return pe;
+}
+
+void FootContactForce::ResetAnchors(SimTK::State& state) const {
+  for (ContactAnchor& a : UpdAnchors(state)) a = ContactAnchor();
+}
+
+void FootContactForce::UpdateAnchors(SimTK::State& state) const {
+  std::vector<ContactSample> samples(spheres_.size());
+  for (int i = 0; i < NumSpheres(); ++i) samples[i] = Sample(state, i);
+  std::vector<ContactAnchor>& anchors = UpdAnchors(state);
+  for (int i = 0; i < NumSpheres(); ++i) {
+    const ContactSample& c = samples[i];
+    ContactAnchor& a = anchors[i];
+    if (!c.in_contact) {
+      a = ContactAnchor();
+      continue;
+    }
+    const Vec3 p_surface = c.p_GC + (HeightAbove(c.p_GC) * -1.0) * n_G_;  // project onto plane
+    if (!a.active) {
+      a.active = true;
+      a.sliding = false;
+      a.p_GA = p_surface;
+      continue;
+    }
+    const double slip = c.slip_velocity_G.norm();
+    Vec3 stretch = p_surface - a.p_GA;
+    stretch -= (~n_G_ * stretch) * n_G_;
+    const double elastic = stretch.norm() / p_.stick_length;  // |k_t s| / F_n
+    if (a.sliding && slip < p_.transition_velocity) a.sliding = false;
+    else if (!a.sliding && elastic > p_.static_friction) a.sliding = true;
+    if (a.sliding) {
+      // Drag the anchor to mu_d * stick_length behind the contact point, against the slip
+      // (or along the spring if the slip is tiny).
+      Vec3 dir = slip > 1e-12 ? Vec3(c.slip_velocity_G / slip) : (elastic > 0 ? Vec3(stretch / stretch.norm()) : Vec3(0));
+      a.p_GA = p_surface - p_.dynamic_friction * p_.stick_length * dir;
+    }
+  }
+}
+
+}  // namespace gaitlab

@@ -1,0 +1,90 @@
+// Compliant foot-ground contact: sphere on half-space.
+//
+// Normal force (Hertz with Hunt-Crossley dissipation), per sphere of radius R at penetration
+// d > 0 and penetration rate d_dot:
+//     F_n = k d^(3/2) (1 + 1.5 c d_dot),   k = (4/3) E* sqrt(R),   F_n >= 0,
+// with potential energy (2/5) k d^(5/2).  This is the force law of Simbody's HuntCrossleyForce.
+//
+// Friction: an elastic anchor per contact (the idea of Simbody 3.8's ExponentialSpringForce).
+// While in contact each sphere owns an anchor point A on the ground. The tangential force is a
+// spring-damper from the contact point C to A,
+//     F_t = -k_t (C - A)_t - c_t v_t,   k_t = F_n / stick_length,   c_t = k_t * tangential_time,
+// capped at mu F_n (mu = mu_s while sticking, mu_d while sliding).  Between integration
+// intervals (every control tick) the anchors are updated: a sticking contact whose spring
+// exceeds mu_s F_n starts sliding, and a sliding contact has its anchor dragged to
+// mu_d * stick_length behind the contact point, against the slip direction; a sliding contact
+// whose slip speed falls below transition_velocity sticks again.  Unlike a regularised
+// Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and the tangential
+// stiffness is bounded, so explicit steps of ~1 ms stay stable.
+#pragma once
+
+#include <vector>
+
+#include "Simbody.h"
+#include "plant/params.h"
+
+namespace gaitlab {
+
+/// The anchor state of one contact sphere (kept in a discrete state variable).
+struct ContactAnchor {
+  bool active = false;   ///< the sphere touched the ground at the last update
+  bool sliding = false;  ///< sliding (mu_d) rather than sticking (mu_s)
+  SimTK::Vec3 p_GA{0};   ///< anchor point on the ground surface, in G (m)
+};
+
+/// What the contact model says about one sphere in a given state.
+struct ContactSample {
+  double penetration = 0;     ///< m (> 0 in contact)
+  double normal_force = 0;    ///< N, along the ground normal
+  SimTK::Vec3 force_G{0};     ///< N, total force on the foot, in G
+  SimTK::Vec3 p_GC{0};        ///< contact point, in G
+  SimTK::Vec3 slip_velocity_G{0};  ///< m/s, tangential velocity of the contact point
+  bool in_contact = false;
+  bool sliding = false;
+};
+
+struct ContactSphere {
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Vec3 p_BS;  ///< centre in the body frame (m)
+  double radius;     ///< m
+};
+
+class FootContactForce : public SimTK::Force::Custom::Implementation {
+ public:
+  FootContactForce(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::GeneralForceSubsystem& forces,
+                   std::vector<ContactSphere> spheres, const ContactParams& contact,
+                   const GroundParams& ground);
+
+  /// Force on sphere i in this state (needs Stage::Velocity).
+  ContactSample Sample(const SimTK::State& state, int i) const;
+  /// Moves/creates/drops the anchors for the current state (call between integration intervals).
+  void UpdateAnchors(SimTK::State& state) const;
+  /// Resets every anchor (no contact history).
+  void ResetAnchors(SimTK::State& state) const;
+
+  int NumSpheres() const { return static_cast<int>(spheres_.size()); }
+  const ContactSphere& Sphere(int i) const { return spheres_[i]; }
+  const SimTK::UnitVec3& Normal() const { return n_G_; }
+  /// Signed height of a point above the ground surface (m).
+  double HeightAbove(const SimTK::Vec3& p_G) const { return ~n_G_ * (p_G - p_GO_); }
+
+  // Force::Custom::Implementation
+  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
+                 SimTK::Vector_<SimTK::Vec3>& particleForces, SimTK::Vector& mobilityForces) const override;
+  SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override;
+  void realizeTopology(SimTK::State& state) const override;
+
+ private:
+  const std::vector<ContactAnchor>& Anchors(const SimTK::State& state) const;
+  std::vector<ContactAnchor>& UpdAnchors(SimTK::State& state) const;
+
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const SimTK::GeneralForceSubsystem& forces_;
+  std::vector<ContactSphere> spheres_;
+  ContactParams p_;
+  SimTK::UnitVec3 n_G_;  ///< ground normal
+  SimTK::Vec3 p_GO_;     ///< a point on the ground surface
+  mutable SimTK::DiscreteVariableIndex anchors_index_;  // set once, at realizeTopology
+};
+
+}  // namespace gaitlab

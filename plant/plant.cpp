@@ -1,0 +1,389 @@
+#include "plant/plant.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gaitlab {
+
+using SimTK::Matrix;
+using SimTK::Rotation;
+using SimTK::SpatialVec;
+using SimTK::Stage;
+using SimTK::Transform;
+using SimTK::Vec3;
+using SimTK::Vector;
+
+const char* StepStatusName(StepStatus s) {
+  switch (s) {
+    case StepStatus::kOk: return "ok";
+    case StepStatus::kDiverged: return "diverged";
+    case StepStatus::kIntegratorFailed: return "integrator_failed";
+  }
+  return "?";
+}
+
+namespace {
+
+// Joint torques held in a discrete state variable (changed once per control tick).
+class JointTorqueForce : public SimTK::Force::Custom::Implementation {
+ public:
+  JointTorqueForce(const SimTK::GeneralForceSubsystem& forces, int n_joints, const std::vector<int>* joint_u,
+                   SimTK::DiscreteVariableIndex* index)
+      : forces_(forces), n_joints_(n_joints), joint_u_(*joint_u), index_(index) {}
+  void realizeTopology(SimTK::State& state) const override {
+    *index_ = forces_.allocateDiscreteVariable(state, Stage::Dynamics,
+                                               new SimTK::Value<Vector>(Vector(n_joints_, 0.0)));
+  }
+  void calcForce(const SimTK::State& state, SimTK::Vector_<SpatialVec>&, SimTK::Vector_<Vec3>&,
+                 Vector& mobilityForces) const override {
+    const Vector& tau = SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get();
+    for (size_t j = 0; j < joint_u_.size(); ++j) mobilityForces[joint_u_[j]] += tau[int(j)];
+  }
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+
+ private:
+  const SimTK::GeneralForceSubsystem& forces_;
+  int n_joints_;
+  const std::vector<int>& joint_u_;  // owned by the Plant, filled after realizeTopology
+  SimTK::DiscreteVariableIndex* index_;
+};
+
+SimTK::Inertia InertiaAboutOrigin(const BodySpec& b) {
+  const Vec3& c = b.com_B;
+  SimTK::Mat33 I = b.inertia_com_B - b.mass * SimTK::crossMat(c) * SimTK::crossMat(c);
+  I = 0.5 * (I + ~I);
+  return SimTK::Inertia(SimTK::SymMat33(I(0, 0), I(1, 0), I(1, 1), I(2, 0), I(2, 1), I(2, 2)));
+}
+
+std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system, const SimParams& sim) {
+  std::unique_ptr<SimTK::Integrator> integ;
+  const std::string& n = sim.integrator;
+  if (n == "semi_explicit_euler") integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(system, sim.step);
+  else if (n == "semi_explicit_euler2") integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+  else if (n == "explicit_euler") integ = std::make_unique<SimTK::ExplicitEulerIntegrator>(system);
+  else if (n == "rk2") integ = std::make_unique<SimTK::RungeKutta2Integrator>(system);
+  else if (n == "rk3") integ = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+  else if (n == "rkm") integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+  else if (n == "rkf") integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system);
+  else if (n == "verlet") integ = std::make_unique<SimTK::VerletIntegrator>(system);
+  else if (n == "cpodes") integ = std::make_unique<SimTK::CPodesIntegrator>(system);
+  else throw Error("sim.integrator '" + n + "' is unknown");
+  if (sim.IsFixedStep()) {
+    integ->setFixedStepSize(sim.step);
+  } else {
+    integ->setAccuracy(sim.accuracy);
+    integ->setMaximumStepSize(sim.step);
+  }
+  integ->setAllowInterpolation(false);
+  return integ;
+}
+
+}  // namespace
+
+Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
+    : model_(std::move(model)), params_(params), matter_(system_), forces_(system_) {
+  RequireValid(params_.contact);
+  RequireValid(params_.ground);
+  RequireValid(params_.limits);
+  RequireValid(params_.sim);
+  Require(model_ && !model_->bodies.empty(), "plant: empty robot model");
+
+  SimTK::Force::Gravity(forces_, matter_, -SimTK::ZAxis, params_.sim.gravity);
+
+  mobods_.resize(model_->bodies.size());
+  for (size_t i = 0; i < model_->bodies.size(); ++i) {
+    const BodySpec& b = model_->bodies[i];
+    SimTK::Body::Rigid body(SimTK::MassProperties(b.mass, b.com_B, InertiaAboutOrigin(b)));
+    const SimTK::MobilizedBody& parent =
+        b.parent < 0 ? static_cast<const SimTK::MobilizedBody&>(matter_.Ground()) : matter_.getMobilizedBody(mobods_[b.parent]);
+    SimTK::MobilizedBody& parent_mut = const_cast<SimTK::MobilizedBody&>(parent);
+    switch (b.type) {
+      case JointType::kFree:
+        mobods_[i] = SimTK::MobilizedBody::Free(parent_mut, Transform(), body, Transform()).getMobilizedBodyIndex();
+        break;
+      case JointType::kWeld:
+        mobods_[i] = SimTK::MobilizedBody::Weld(parent_mut, b.X_PJ, body, Transform()).getMobilizedBodyIndex();
+        break;
+      case JointType::kRevolute:
+      case JointType::kContinuous: {  // Pin turns about the z axis of its frames
+        const Rotation R_JF(b.axis_J, SimTK::ZAxis);
+        mobods_[i] = SimTK::MobilizedBody::Pin(parent_mut, b.X_PJ * Transform(R_JF), body, Transform(R_JF))
+                         .getMobilizedBodyIndex();
+        break;
+      }
+      case JointType::kPrismatic: {  // Slider translates along the x axis of its frames
+        const Rotation R_JF(b.axis_J, SimTK::XAxis);
+        mobods_[i] = SimTK::MobilizedBody::Slider(parent_mut, b.X_PJ * Transform(R_JF), body, Transform(R_JF))
+                         .getMobilizedBodyIndex();
+        break;
+      }
+    }
+  }
+
+  joint_bodies_ = model_->JointBodies();
+  for (int bi : joint_bodies_) {
+    const BodySpec& b = model_->bodies[bi];
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(mobods_[bi]);
+    if (std::isfinite(b.lower) && std::isfinite(b.upper) && params_.limits.stop_stiffness > 0)
+      SimTK::Force::MobilityLinearStop(forces_, mb, SimTK::MobilizerQIndex(0), params_.limits.stop_stiffness,
+                                       params_.limits.stop_dissipation, b.lower, b.upper);
+    if (b.damping > 0) SimTK::Force::MobilityLinearDamper(forces_, mb, SimTK::MobilizerUIndex(0), b.damping);
+    effort_.push_back(params_.limits.saturate_effort ? b.effort : SimTK::Infinity);
+  }
+
+  std::vector<ContactSphere> spheres;
+  for (const FootSpec& f : model_->feet) spheres.push_back({mobods_[f.body], f.p_BS, f.radius});
+  contact_ = new FootContactForce(matter_, forces_, spheres, params_.contact, params_.ground);
+  SimTK::Force::Custom(forces_, contact_);
+  // The torque input learns the joints' u indices once the topology is realized (below).
+  SimTK::Force::Custom(forces_, new JointTorqueForce(forces_, int(joint_bodies_.size()), &joint_u_, &tau_index_));
+  state_ = system_.realizeTopology();
+  system_.realizeModel(state_);
+  for (int bi : joint_bodies_) joint_u_.push_back(int(matter_.getMobilizedBody(mobods_[bi]).getFirstUIndex(state_)));
+  applied_tau_ = Vector(NumJoints(), 0.0);
+  integ_ = MakeIntegrator(system_, params_.sim);
+  StateChanged();
+}
+
+const std::string& Plant::JointName(int j) const { return model_->bodies[joint_bodies_[j]].joint; }
+
+int Plant::JointIndex(const std::string& name) const {
+  for (int j = 0; j < NumJoints(); ++j)
+    if (JointName(j) == name) return j;
+  throw Error(model_->source + ": unknown joint '" + name + "'");
+}
+
+void Plant::StateChanged() {
+  if (integ_ready_) {
+    steps_before_ += integ_->getNumStepsTaken();
+    evals_before_ += integ_->getNumRealizations();
+    state_ = integ_->getState();
+  }
+  integ_ready_ = false;
+  contact_->ResetAnchors(state_);
+}
+
+void Plant::ResetTime() {
+  StateChanged();
+  state_.setTime(0);
+}
+
+void Plant::SetBasePose(const Transform& X_GB) {
+  StateChanged();
+  matter_.getMobilizedBody(mobods_[0]).setQToFitTransform(state_, X_GB);
+}
+
+void Plant::SetBaseVelocity(const SpatialVec& V_GB) {
+  StateChanged();
+  matter_.getMobilizedBody(mobods_[0]).setUToFitVelocity(state_, V_GB);
+}
+
+void Plant::SetJointPositions(const Vector& q) {
+  Require(q.size() == NumJoints(), "SetJointPositions: expected " + std::to_string(NumJoints()) + " values");
+  StateChanged();
+  for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneQ(state_, 0, q[j]);
+}
+
+void Plant::SetJointVelocities(const Vector& qd) {
+  Require(qd.size() == NumJoints(), "SetJointVelocities: expected " + std::to_string(NumJoints()) + " values");
+  StateChanged();
+  for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneU(state_, 0, qd[j]);
+}
+
+void Plant::PlaceOnGround(double clearance) {
+  StateChanged();
+  Require(model_->bodies[0].type == JointType::kFree, "PlaceOnGround needs a floating base");
+  Require(NumFeet() > 0, model_->source + ": no contact spheres to place on the ground");
+  system_.realize(state_, Stage::Position);
+  double lowest = SimTK::Infinity;
+  for (int i = 0; i < NumFeet(); ++i) {
+    const ContactSphere& s = contact_->Sphere(i);
+    const Vec3 p = matter_.getMobilizedBody(s.body).findStationLocationInGround(state_, s.p_BS);
+    lowest = std::min(lowest, contact_->HeightAbove(p) - s.radius);
+  }
+  const SimTK::MobilizedBody& base = matter_.getMobilizedBody(mobods_[0]);
+  Transform X = base.getBodyTransform(state_);
+  X.updP() += (clearance - lowest) * contact_->Normal();
+  base.setQToFitTransform(state_, X);
+}
+
+StepResult Plant::Step(const Vector& tau) {
+  Require(tau.size() == NumJoints(), "Step: expected " + std::to_string(NumJoints()) + " torques");
+  for (int j = 0; j < NumJoints(); ++j) {
+    if (!std::isfinite(tau[j]))
+      return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
+    applied_tau_[j] = std::clamp(tau[j], -effort_[j], effort_[j]);
+  }
+  try {
+    SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
+    system_.realize(s, Stage::Velocity);
+    contact_->UpdateAnchors(s);
+    SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
+    if (integ_ready_) {
+      integ_->reinitialize(Stage::Dynamics, false);
+    } else {
+      integ_->initialize(state_);
+      integ_ready_ = true;
+    }
+    const double t_end = integ_->getTime() + params_.sim.control_period;
+    while (integ_->getTime() < t_end - 1e-12) {
+      integ_->stepTo(t_end);
+      if (integ_->isSimulationOver())
+        return {StepStatus::kIntegratorFailed,
+                std::string("integrator stopped: ") +
+                    SimTK::Integrator::getTerminationReasonString(integ_->getTerminationReason())};
+    }
+  } catch (const std::exception& e) {
+    return {StepStatus::kIntegratorFailed, std::string("integrator failed at t = ") +
+                                               std::to_string(integ_->getTime()) + " s: " + e.what()};
+  }
+  const SimTK::State& s = integ_->getState();
+  const Vector& q = s.getQ();
+  const Vector& u = s.getU();
+  for (int i = 0; i < q.size(); ++i)
+    if (!std::isfinite(q[i])) return {StepStatus::kDiverged, "non-finite position at t = " + std::to_string(s.getTime()) + " s"};
+  for (int i = 0; i < u.size(); ++i)
+    if (!std::isfinite(u[i]) || std::abs(u[i]) > 1e3)
+      return {StepStatus::kDiverged, "velocity " + std::to_string(u[i]) + " in mobility " + std::to_string(i) +
+                                         " at t = " + std::to_string(s.getTime()) + " s"};
+  return {};
+}
+
+StepResult Plant::Run(const Vector& tau, double duration) {
+  const int ticks = static_cast<int>(std::llround(duration / params_.sim.control_period));
+  for (int k = 0; k < ticks; ++k) {
+    StepResult r = Step(tau);
+    if (!r.ok()) return r;
+  }
+  return {};
+}
+
+long Plant::NumSteps() const { return steps_before_ + (integ_ready_ ? integ_->getNumStepsTaken() : 0); }
+long Plant::NumEvaluations() const {
+  return evals_before_ + (integ_ready_ ? integ_->getNumRealizations() : 0);
+}
+
+const SimTK::State& Plant::State() const { return integ_ready_ ? integ_->getState() : state_; }
+
+// ---- queries ----
+Transform Plant::BasePose() const {
+  system_.realize(State(), Stage::Position);
+  return Body(0).getBodyTransform(State());
+}
+
+SpatialVec Plant::BaseVelocity() const {
+  system_.realize(State(), Stage::Velocity);
+  return Body(0).getBodyVelocity(State());
+}
+
+Rpy Plant::BaseRpy() const {
+  const Vec3 zyx = BasePose().R().convertThreeAxesRotationToThreeAngles(SimTK::BodyRotationSequence, SimTK::ZAxis,
+                                                                          SimTK::YAxis, SimTK::XAxis);
+  return {zyx[2], zyx[1], zyx[0]};
+}
+
+Vector Plant::JointPositions() const {
+  Vector q(NumJoints());
+  for (int j = 0; j < NumJoints(); ++j) q[j] = Body(joint_bodies_[j]).getOneQ(State(), 0);
+  return q;
+}
+
+Vector Plant::JointVelocities() const {
+  Vector u(NumJoints());
+  for (int j = 0; j < NumJoints(); ++j) u[j] = Body(joint_bodies_[j]).getOneU(State(), 0);
+  return u;
+}
+
+Vec3 Plant::FootPosition(int foot) const {
+  system_.realize(State(), Stage::Position);
+  const ContactSphere& s = contact_->Sphere(foot);
+  return matter_.getMobilizedBody(s.body).findStationLocationInGround(State(), s.p_BS);
+}
+
+Vec3 Plant::FootVelocity(int foot) const {
+  system_.realize(State(), Stage::Velocity);
+  const ContactSphere& s = contact_->Sphere(foot);
+  return matter_.getMobilizedBody(s.body).findStationVelocityInGround(State(), s.p_BS);
+}
+
+Matrix Plant::FootJacobian(int foot) const {
+  system_.realize(State(), Stage::Position);
+  const ContactSphere& s = contact_->Sphere(foot);
+  Matrix J;
+  matter_.calcStationJacobian(State(), s.body, s.p_BS, J);
+  return J;
+}
+
+ContactSample Plant::FootContact(int foot) const {
+  system_.realize(State(), Stage::Velocity);
+  return contact_->Sample(State(), foot);
+}
+
+Matrix Plant::MassMatrix() const {
+  system_.realize(State(), Stage::Position);
+  Matrix M;
+  matter_.calcM(State(), M);
+  return M;
+}
+
+SimTK::Vector_<SpatialVec> Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
+  Require(foot_forces.empty() || int(foot_forces.size()) == NumFeet(),
+          "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")");
+  const SimTK::State& s = State();
+  SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+  const Vec3 g(0, 0, -params_.sim.gravity);
+  for (size_t i = 0; i < mobods_.size(); ++i) {
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(mobods_[i]);
+    const BodySpec& b = model_->bodies[i];
+    const Vec3 r = mb.getBodyRotation(s) * b.com_B;
+    F[mobods_[i]] += SpatialVec(r % (b.mass * g), b.mass * g);
+  }
+  for (size_t f = 0; f < foot_forces.size(); ++f) {
+    const ContactSphere& cs = contact_->Sphere(int(f));
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(cs.body);
+    const Vec3 r = mb.getBodyRotation(s) * cs.p_BS;
+    F[cs.body] += SpatialVec(r % foot_forces[f], foot_forces[f]);
+  }
+  return F;
+}
+
+Vector Plant::BiasForces() const { return InverseDynamics(Vector(NumMobilities(), 0.0)); }
+
+Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_forces) const {
+  Require(udot.size() == NumMobilities(), "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries");
+  system_.realize(State(), Stage::Velocity);
+  Vector tau;
+  matter_.calcResidualForceIgnoringConstraints(State(), Vector(NumMobilities(), 0.0), GravityAndFootForces(foot_forces),
+                                               udot, tau);
+  return tau;
+}
+
+Vector Plant::ForwardDynamics(const Vector& tau, const std::vector<Vec3>& foot_forces) const {
+  Require(tau.size() == NumMobilities(), "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries");
+  system_.realize(State(), Stage::Velocity);
+  Vector udot;
+  SimTK::Vector_<SpatialVec> A_GB;
+  matter_.calcAccelerationIgnoringConstraints(State(), tau, GravityAndFootForces(foot_forces), udot, A_GB);
+  return udot;
+}
+
+double Plant::MechanicalPower() const {
+  const Vector qd = JointVelocities();
+  double p = 0;
+  for (int j = 0; j < NumJoints(); ++j) p += std::abs(applied_tau_[j] * qd[j]);
+  return p;
+}
+
+double Plant::TotalEnergy() const {
+  system_.realize(State(), Stage::Dynamics);
+  return system_.calcEnergy(State());
+}
+
+double Plant::TotalMass() const { return model_->TotalMass(); }
+
+Vec3 Plant::CenterOfMass() const {
+  system_.realize(State(), Stage::Position);
+  return matter_.calcSystemMassCenterLocationInGround(State());
+}
+
+}  // namespace gaitlab

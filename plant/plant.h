@@ -1,0 +1,136 @@
+// A Simbody plant built from a RobotModel: the multibody system on compliant ground, stepped
+// at the control period with joint torques held between ticks, plus the dynamics queries a
+// controller needs.
+//
+// One Plant per rollout: it owns its Simbody system, state and integrator, so plants run in
+// parallel with no shared mutable state. The RobotModel is shared (const).
+//
+// Choosing the integrator (sim.integrator): the default is fixed-step semi-explicit Euler with
+// sim.step = control period (one dynamics evaluation per 1 ms tick). It is accurate enough for
+// the contact scenarios because the friction model has bounded stiffness (see contact.h); use
+// "rkm" (Runge-Kutta-Merson, error-controlled, sim.accuracy) for reference solutions, and
+// "cpodes" for long smooth motions without control changes.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Simbody.h"
+#include "plant/contact.h"
+#include "plant/params.h"
+#include "plant/robot_model.h"
+
+namespace gaitlab {
+
+enum class StepStatus { kOk, kDiverged, kIntegratorFailed };
+const char* StepStatusName(StepStatus s);
+
+struct StepResult {
+  StepStatus status = StepStatus::kOk;
+  std::string message;  ///< why, when status != kOk
+  bool ok() const { return status == StepStatus::kOk; }
+};
+
+/// Trunk roll, pitch, yaw (rad): R_GB = Rz(yaw) Ry(pitch) Rx(roll).
+struct Rpy {
+  double roll = 0, pitch = 0, yaw = 0;
+};
+
+class Plant {
+ public:
+  Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params);
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  const RobotModel& Model() const { return *model_; }
+  const PlantParams& Params() const { return params_; }
+  int NumJoints() const { return static_cast<int>(joint_bodies_.size()); }
+  int NumFeet() const { return contact_->NumSpheres(); }
+  int NumMobilities() const { return state_.getNU(); }
+  const std::string& JointName(int j) const;
+  int JointIndex(const std::string& name) const;  ///< throws naming the joint if unknown
+  const BodySpec& JointSpec(int j) const { return model_->bodies[joint_bodies_[j]]; }
+  /// Index in the mobility vector u of joint j.
+  int JointU(int j) const { return joint_u_[j]; }
+
+  // ---- setting the state (time is reset to 0 and contact history cleared) ----
+  void SetBasePose(const SimTK::Transform& X_GB);
+  void SetBaseVelocity(const SimTK::SpatialVec& V_GB);  ///< (angular, linear) in G
+  void SetJointPositions(const SimTK::Vector& q);
+  void SetJointVelocities(const SimTK::Vector& qd);
+  /// Lowers/raises a floating base so that the lowest contact sphere has `clearance` (m, may be
+  /// negative = penetration) above the ground.
+  void PlaceOnGround(double clearance);
+  void ResetTime();
+
+  // ---- stepping ----
+  /// Advances one control period with `tau` (Nm per joint) held, saturated at effort limits.
+  StepResult Step(const SimTK::Vector& tau);
+  /// Advances `duration` seconds of control ticks with the same torques.
+  StepResult Run(const SimTK::Vector& tau, double duration);
+  double Time() const { return State().getTime(); }
+  const SimTK::State& State() const;
+  /// Integrator steps taken and dynamics evaluations (realizations) since construction.
+  long NumSteps() const;
+  long NumEvaluations() const;
+
+  // ---- queries (current state) ----
+  SimTK::Transform BasePose() const;
+  SimTK::SpatialVec BaseVelocity() const;  ///< (angular, linear) in G
+  Rpy BaseRpy() const;
+  SimTK::Vector JointPositions() const;
+  SimTK::Vector JointVelocities() const;
+  const SimTK::Vector& AppliedTorques() const { return applied_tau_; }
+  SimTK::Vec3 FootPosition(int foot) const;  ///< sphere centre, in G
+  SimTK::Vec3 FootVelocity(int foot) const;
+  /// 3 x nu station Jacobian of foot (sphere centre) in G.
+  SimTK::Matrix FootJacobian(int foot) const;
+  ContactSample FootContact(int foot) const;
+  SimTK::Matrix MassMatrix() const;
+  /// Coriolis, centrifugal and gravity generalized forces h(q,u): M udot + h = tau.
+  SimTK::Vector BiasForces() const;
+  /// Generalized forces tau (nu) that produce udot, given forces on the feet (N, in G, applied
+  /// at the sphere centres) and gravity; no contact model, stops or damping.
+  SimTK::Vector InverseDynamics(const SimTK::Vector& udot,
+                                const std::vector<SimTK::Vec3>& foot_forces = {}) const;
+  /// udot from generalized forces tau (nu), gravity and the given foot forces only.
+  SimTK::Vector ForwardDynamics(const SimTK::Vector& tau,
+                                const std::vector<SimTK::Vec3>& foot_forces = {}) const;
+  /// Sum over joints of |tau_i qdot_i| with the applied torques (W).
+  double MechanicalPower() const;
+  double TotalEnergy() const;  ///< kinetic + gravity + contact potential (J)
+  double TotalMass() const;
+  double Weight() const { return TotalMass() * params_.sim.gravity; }
+  SimTK::Vec3 CenterOfMass() const;
+  double HeightAboveGround(const SimTK::Vec3& p_G) const { return contact_->HeightAbove(p_G); }
+
+  /// Direct access for advanced use (e.g. state mutation in tests).
+  const SimTK::MultibodySystem& System() const { return system_; }
+  const SimTK::SimbodyMatterSubsystem& Matter() const { return matter_; }
+  const SimTK::MobilizedBody& Body(int body_index) const { return matter_.getMobilizedBody(mobods_[body_index]); }
+
+ private:
+  void Realize(SimTK::Stage stage) const { system_.realize(state_, stage); }
+  void StateChanged();
+  SimTK::Vector_<SimTK::SpatialVec> GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
+
+  std::shared_ptr<const RobotModel> model_;
+  PlantParams params_;
+  SimTK::MultibodySystem system_;
+  SimTK::SimbodyMatterSubsystem matter_;
+  SimTK::GeneralForceSubsystem forces_;
+  std::vector<SimTK::MobilizedBodyIndex> mobods_;  ///< per RobotModel body
+  std::vector<int> joint_bodies_;                   ///< RobotModel body index per joint
+  std::vector<int> joint_u_;
+  std::vector<double> effort_;
+  FootContactForce* contact_ = nullptr;  ///< owned by the force subsystem
+  SimTK::DiscreteVariableIndex tau_index_;
+  SimTK::Vector applied_tau_;
+  mutable SimTK::State state_;
+  std::unique_ptr<SimTK::Integrator> integ_;
+  bool integ_ready_ = false;
+  long steps_before_ = 0, evals_before_ = 0;
+};
+
+}  // namespace gaitlab

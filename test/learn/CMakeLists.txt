@@ -1,0 +1,1 @@
+gaitlab_tests(gaitlab_learn)
