@@ -36,14 +36,15 @@ bool LimitParams::IsValid(std::string* why) const {
 }
 
 bool SimParams::IsFixedStep() const {
-  return integrator == "semi_explicit_euler" || integrator == "explicit_euler" ||
+  return integrator == "semi_explicit_euler" || integrator == "simbody_semi_explicit_euler" ||
+         integrator == "explicit_euler" ||
          integrator == "rk2" || integrator == "verlet_fixed";
 }
 
 bool SimParams::IsValid(std::string* why) const {
   if (!Positive(control_period) || control_period > 0.1)
     return Fail(why, "sim.control_period must be in (0, 0.1] s");
-  static const char* kNames[] = {"semi_explicit_euler", "semi_explicit_euler2", "explicit_euler", "rk2",
+  static const char* kNames[] = {"semi_explicit_euler", "simbody_semi_explicit_euler", "semi_explicit_euler2", "explicit_euler", "rk2",
                                  "rk3", "rkm", "rkf", "verlet", "cpodes"};
   bool known = false;
   for (const char* n : kNames) known |= integrator == n;

@@ -11,9 +11,10 @@
 // * Feet creep while they should stick: lower contact.stick_length (the elastic anchor's
 //   deflection at full friction is mu * stick_length). Feet chatter: raise it or
 //   contact.tangential_time.
-// * Simulation slow: sim.integrator = semi_explicit_euler with sim.step = control period is the
-//   fastest configuration that the tests accept; error-controlled integrators (rk3, rkm,
-//   cpodes) are for accuracy checks.
+// * Simulation slow: the default (semi_explicit_euler, sim.step = 0.5 ms) is the fastest
+//   configuration that stays stable through touch-downs; sim.step = 1 ms doubles the speed
+//   but lets a light shank chatter (see plant.h). Error-controlled integrators (rk3, rkm) are
+//   for accuracy checks.
 #pragma once
 
 #include <cmath>
@@ -79,17 +80,19 @@ struct LimitParams {
 /// Time stepping. The controller runs every control_period with torques held in between.
 struct SimParams {
   double control_period = 1.0e-3;  ///< s, controller tick (torques held between ticks)
-  std::string integrator = "semi_explicit_euler";  ///< semi_explicit_euler | semi_explicit_euler2 |
-                                   ///< explicit_euler | rk2 | rk3 | rkm | rkf | verlet | cpodes
+  std::string integrator = "semi_explicit_euler";  ///< semi_explicit_euler (gaitlab's, fixed step) |
+                                   ///< simbody_semi_explicit_euler | semi_explicit_euler2 | explicit_euler |
+                                   ///< rk2 | rk3 | rkm | rkf | verlet | cpodes
   double accuracy = 1.0e-3;        ///< relative accuracy of error-controlled integrators
-  double step = 1.0e-3;            ///< s, fixed step of fixed-step integrators (<= control_period);
+  double step = 0.5e-3;            ///< s, fixed step of fixed-step integrators (<= control_period);
                                    ///< for error-controlled ones the largest step allowed
   double gravity = 9.81;           ///< m/s^2, along -z
   template <class V>
   void VisitFields(V& v) {
     v("control_period", control_period, "s, control tick; torques held between ticks");
     v("integrator", integrator,
-      "semi_explicit_euler|semi_explicit_euler2|explicit_euler|rk2|rk3|rkm|rkf|verlet|cpodes");
+      "semi_explicit_euler|simbody_semi_explicit_euler|semi_explicit_euler2|explicit_euler|rk2|rk3|rkm|rkf|"
+      "verlet|cpodes");
     v("accuracy", accuracy, "relative accuracy of error-controlled integrators");
     v("step", step, "s, fixed step (fixed-step integrators) or maximum step");
     v("gravity", gravity, "m/s^2, gravity magnitude along -z");

@@ -24,27 +24,51 @@ const char* StepStatusName(StepStatus s) {
 
 namespace {
 
-// Joint torques held in a discrete state variable (changed once per control tick).
-class JointTorqueForce : public SimTK::Force::Custom::Implementation {
+// All joint-space forces in one element (fewer force elements = cheaper realizations):
+// the commanded torques, held in a discrete state variable and changed once per control tick;
+// compliant limit stops, tau = -k x (1 + d xdot_in) beyond the limit (x = penetration,
+// xdot_in = penetration rate; never pulling back into the wall); and URDF joint damping.
+class JointForces : public SimTK::Force::Custom::Implementation {
  public:
-  JointTorqueForce(const SimTK::GeneralForceSubsystem& forces, int n_joints, const std::vector<int>* joint_u,
-                   SimTK::DiscreteVariableIndex* index)
-      : forces_(forces), n_joints_(n_joints), joint_u_(*joint_u), index_(index) {}
+  using Joint = Plant::JointForceSpec;  // u filled once the topology is realized
+  JointForces(const SimTK::GeneralForceSubsystem& forces, const std::vector<Joint>* joints, const LimitParams& limits,
+              SimTK::DiscreteVariableIndex* index)
+      : forces_(forces), joints_(*joints), k_(limits.stop_stiffness), d_(limits.stop_dissipation), index_(index) {}
   void realizeTopology(SimTK::State& state) const override {
     *index_ = forces_.allocateDiscreteVariable(state, Stage::Dynamics,
-                                               new SimTK::Value<Vector>(Vector(n_joints_, 0.0)));
+                                               new SimTK::Value<Vector>(Vector(int(joints_.size()), 0.0)));
   }
   void calcForce(const SimTK::State& state, SimTK::Vector_<SpatialVec>&, SimTK::Vector_<Vec3>&,
                  Vector& mobilityForces) const override {
     const Vector& tau = SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get();
-    for (size_t j = 0; j < joint_u_.size(); ++j) mobilityForces[joint_u_[j]] += tau[int(j)];
+    const Vector& q = state.getQ();
+    const Vector& u = state.getU();
+    for (size_t j = 0; j < joints_.size(); ++j) {
+      const Joint& J = joints_[j];
+      const double qj = q[J.q], uj = u[J.u];
+      double f = tau[int(j)] - J.damping * uj;
+      if (k_ > 0) {
+        if (qj < J.lower) f += std::max(0.0, k_ * (J.lower - qj) * (1 - d_ * uj));
+        else if (qj > J.upper) f -= std::max(0.0, k_ * (qj - J.upper) * (1 + d_ * uj));
+      }
+      mobilityForces[J.u] += f;
+    }
   }
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+  SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override {
+    double pe = 0;
+    const Vector& q = state.getQ();
+    for (const Joint& J : joints_) {
+      const double qj = q[J.q];
+      const double x = qj < J.lower ? J.lower - qj : (qj > J.upper ? qj - J.upper : 0.0);
+      pe += 0.5 * k_ * x * x;
+    }
+    return pe;
+  }
 
  private:
   const SimTK::GeneralForceSubsystem& forces_;
-  int n_joints_;
-  const std::vector<int>& joint_u_;  // owned by the Plant, filled after realizeTopology
+  const std::vector<Joint>& joints_;  // owned by the Plant
+  double k_, d_;
   SimTK::DiscreteVariableIndex* index_;
 };
 
@@ -58,7 +82,7 @@ SimTK::Inertia InertiaAboutOrigin(const BodySpec& b) {
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system, const SimParams& sim) {
   std::unique_ptr<SimTK::Integrator> integ;
   const std::string& n = sim.integrator;
-  if (n == "semi_explicit_euler") integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(system, sim.step);
+  if (n == "simbody_semi_explicit_euler") integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(system, sim.step);
   else if (n == "semi_explicit_euler2") integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
   else if (n == "explicit_euler") integ = std::make_unique<SimTK::ExplicitEulerIntegrator>(system);
   else if (n == "rk2") integ = std::make_unique<SimTK::RungeKutta2Integrator>(system);
@@ -123,11 +147,7 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   joint_bodies_ = model_->JointBodies();
   for (int bi : joint_bodies_) {
     const BodySpec& b = model_->bodies[bi];
-    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(mobods_[bi]);
-    if (std::isfinite(b.lower) && std::isfinite(b.upper) && params_.limits.stop_stiffness > 0)
-      SimTK::Force::MobilityLinearStop(forces_, mb, SimTK::MobilizerQIndex(0), params_.limits.stop_stiffness,
-                                       params_.limits.stop_dissipation, b.lower, b.upper);
-    if (b.damping > 0) SimTK::Force::MobilityLinearDamper(forces_, mb, SimTK::MobilizerUIndex(0), b.damping);
+    joint_forces_.push_back({-1, -1, b.lower, b.upper, b.damping});
     effort_.push_back(params_.limits.saturate_effort ? b.effort : SimTK::Infinity);
   }
 
@@ -135,13 +155,17 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   for (const FootSpec& f : model_->feet) spheres.push_back({mobods_[f.body], f.p_BS, f.radius});
   contact_ = new FootContactForce(matter_, forces_, spheres, params_.contact, params_.ground);
   SimTK::Force::Custom(forces_, contact_);
-  // The torque input learns the joints' u indices once the topology is realized (below).
-  SimTK::Force::Custom(forces_, new JointTorqueForce(forces_, int(joint_bodies_.size()), &joint_u_, &tau_index_));
+  SimTK::Force::Custom(forces_, new JointForces(forces_, &joint_forces_, params_.limits, &tau_index_));
   state_ = system_.realizeTopology();
   system_.realizeModel(state_);
-  for (int bi : joint_bodies_) joint_u_.push_back(int(matter_.getMobilizedBody(mobods_[bi]).getFirstUIndex(state_)));
+  for (size_t j = 0; j < joint_bodies_.size(); ++j) {
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(mobods_[joint_bodies_[j]]);
+    joint_u_.push_back(int(mb.getFirstUIndex(state_)));
+    joint_forces_[j].u = joint_u_.back();
+    joint_forces_[j].q = int(mb.getFirstQIndex(state_));
+  }
   applied_tau_ = Vector(NumJoints(), 0.0);
-  integ_ = MakeIntegrator(system_, params_.sim);
+  if (params_.sim.integrator != "semi_explicit_euler") integ_ = MakeIntegrator(system_, params_.sim);
   StateChanged();
 }
 
@@ -154,7 +178,7 @@ int Plant::JointIndex(const std::string& name) const {
 }
 
 void Plant::StateChanged() {
-  if (integ_ready_) {
+  if (integ_ && integ_ready_) {
     steps_before_ += integ_->getNumStepsTaken();
     evals_before_ += integ_->getNumRealizations();
     state_ = integ_->getState();
@@ -214,6 +238,7 @@ StepResult Plant::Step(const Vector& tau) {
       return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
     applied_tau_[j] = std::clamp(tau[j], -effort_[j], effort_[j]);
   }
+  if (!integ_) return StepOwn();
   try {
     SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
     system_.realize(s, Stage::Velocity);
@@ -237,7 +262,45 @@ StepResult Plant::Step(const Vector& tau) {
     return {StepStatus::kIntegratorFailed, std::string("integrator failed at t = ") +
                                                std::to_string(integ_->getTime()) + " s: " + e.what()};
   }
-  const SimTK::State& s = integ_->getState();
+  return CheckFinite(integ_->getState());
+}
+
+// Fixed-step semi-explicit (symplectic) Euler, the scheme of Simbody's
+// SemiExplicitEulerIntegrator, written out so that a control tick costs exactly one
+// realization per sub-step (no integrator re-initialisation when the torques change) and the
+// friction anchors are updated at every sub-step:
+//   u+ = u + h udot(q, u),   q+ = q + h N(q) u+,   quaternions renormalised.
+// The model must stay free of constraints (URDF trees have none).
+StepResult Plant::StepOwn() {
+  SimTK::State& s = state_;
+  SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
+  const int n = std::max(1, int(std::llround(params_.sim.control_period / params_.sim.step)));
+  const double h = params_.sim.control_period / n;
+  try {
+    for (int i = 0; i < n; ++i) {
+      system_.realize(s, Stage::Velocity);
+      contact_->UpdateAnchors(s);
+      // udot from the forces of the Dynamics stage. The model has no constraints, so this is
+      // what realize(Acceleration) computes, at about 60% of its cost (measured).
+      system_.realize(s, Stage::Dynamics);
+      matter_.calcAccelerationIgnoringConstraints(s, system_.getMobilityForces(s, Stage::Dynamics),
+                                                  system_.getRigidBodyForces(s, Stage::Dynamics), udot_, A_GB_);
+      s.updU() += h * udot_;
+      matter_.multiplyByN(s, false, s.getU(), qdot_);
+      s.updQ() += h * qdot_;
+      s.updTime() += h;
+      system_.realize(s, Stage::Time);
+      matter_.normalizeQuaternions(s);
+    }
+  } catch (const std::exception& e) {
+    return {StepStatus::kIntegratorFailed,
+            std::string("step failed at t = ") + std::to_string(s.getTime()) + " s: " + e.what()};
+  }
+  own_steps_ += n;
+  return CheckFinite(s);
+}
+
+StepResult Plant::CheckFinite(const SimTK::State& s) const {
   const Vector& q = s.getQ();
   const Vector& u = s.getU();
   for (int i = 0; i < q.size(); ++i)
@@ -258,8 +321,12 @@ StepResult Plant::Run(const Vector& tau, double duration) {
   return {};
 }
 
-long Plant::NumSteps() const { return steps_before_ + (integ_ready_ ? integ_->getNumStepsTaken() : 0); }
+long Plant::NumSteps() const {
+  if (!integ_) return own_steps_;
+  return steps_before_ + (integ_ready_ ? integ_->getNumStepsTaken() : 0);
+}
 long Plant::NumEvaluations() const {
+  if (!integ_) return own_steps_;  // one realization to Acceleration per step
   return evals_before_ + (integ_ready_ ? integ_->getNumRealizations() : 0);
 }
 

@@ -5,11 +5,14 @@
 // One Plant per rollout: it owns its Simbody system, state and integrator, so plants run in
 // parallel with no shared mutable state. The RobotModel is shared (const).
 //
-// Choosing the integrator (sim.integrator): the default is fixed-step semi-explicit Euler with
-// sim.step = control period (one dynamics evaluation per 1 ms tick). It is accurate enough for
-// the contact scenarios because the friction model has bounded stiffness (see contact.h); use
-// "rkm" (Runge-Kutta-Merson, error-controlled, sim.accuracy) for reference solutions, and
-// "cpodes" for long smooth motions without control changes.
+// Choosing the integrator (sim.integrator): the default is gaitlab's own fixed-step
+// semi-explicit Euler with sim.step = 0.5 ms (two dynamics evaluations per 1 ms tick). The
+// friction model has bounded stiffness (contact.h), so this step is stable and matches the
+// error-controlled solutions (foot slip within 1 mm of rk3/rkm in `gaitlab bench`); at 1 ms
+// the explicit contact damping of a light shank (~0.2 kg effective mass) sits on the edge of
+// stability and the foot chatters. Use "rkm" (Runge-Kutta-Merson, error-controlled,
+// sim.accuracy) for reference solutions; "cpodes" restarts at every torque change and is slow
+// under 1 kHz control. The Simbody integrators are stepped through SimTK::Integrator.
 #pragma once
 
 #include <memory>
@@ -39,6 +42,12 @@ struct Rpy {
 
 class Plant {
  public:
+  /// Joint-space force parameters per joint (q and u index, limits in rad or m, damping).
+  struct JointForceSpec {
+    int q, u;
+    double lower, upper, damping;
+  };
+
   Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params);
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
@@ -113,6 +122,8 @@ class Plant {
  private:
   void Realize(SimTK::Stage stage) const { system_.realize(state_, stage); }
   void StateChanged();
+  StepResult StepOwn();
+  StepResult CheckFinite(const SimTK::State& s) const;
   SimTK::Vector_<SimTK::SpatialVec> GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
 
   std::shared_ptr<const RobotModel> model_;
@@ -124,12 +135,16 @@ class Plant {
   std::vector<int> joint_bodies_;                   ///< RobotModel body index per joint
   std::vector<int> joint_u_;
   std::vector<double> effort_;
+  std::vector<JointForceSpec> joint_forces_;  ///< read by the joint force element
   FootContactForce* contact_ = nullptr;  ///< owned by the force subsystem
   SimTK::DiscreteVariableIndex tau_index_;
   SimTK::Vector applied_tau_;
   mutable SimTK::State state_;
   std::unique_ptr<SimTK::Integrator> integ_;
   bool integ_ready_ = false;
+  long own_steps_ = 0;
+  SimTK::Vector qdot_, udot_;
+  SimTK::Vector_<SimTK::SpatialVec> A_GB_;
   long steps_before_ = 0, evals_before_ = 0;
 };
 
