@@ -73,6 +73,7 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
 
 void FootContactForce::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
                                  SimTK::Vector_<Vec3>&, SimTK::Vector&) const {
+  if (!apply_) return;
   for (int i = 0; i < NumSpheres(); ++i) {
     const ContactSample c = Sample(state, i);
     if (!c.in_contact) continue;
@@ -84,6 +85,7 @@ void FootContactForce::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK
 
 SimTK::Real FootContactForce::calcPotentialEnergy(const SimTK::State& state) const {
   double pe = 0;
+  if (!apply_) return pe;
   for (const ContactSphere& s : spheres_) {
     const Vec3 p_GS = matter_.getMobilizedBody(s.body).findStationLocationInGround(state, s.p_BS);
     const double d = s.radius - HeightAbove(p_GS);

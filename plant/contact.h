@@ -62,6 +62,8 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   /// Resets every anchor (no contact history).
   void ResetAnchors(SimTK::State& state) const;
 
+  /// false: compute samples for queries only, apply no force (another contact model is active).
+  void SetApplyForces(bool apply) { apply_ = apply; }
   int NumSpheres() const { return static_cast<int>(spheres_.size()); }
   const ContactSphere& Sphere(int i) const { return spheres_[i]; }
   const SimTK::UnitVec3& Normal() const { return n_G_; }
@@ -84,6 +86,7 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   ContactParams p_;
   SimTK::UnitVec3 n_G_;  ///< ground normal
   SimTK::Vec3 p_GO_;     ///< a point on the ground surface
+  bool apply_ = true;
   mutable SimTK::DiscreteVariableIndex anchors_index_;  // set once, at realizeTopology
 };
 

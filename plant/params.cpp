@@ -11,6 +11,8 @@ bool NonNegative(double x) { return std::isfinite(x) && x >= 0; }
 }  // namespace
 
 bool ContactParams::IsValid(std::string* why) const {
+  if (model != "elastic_anchor" && model != "smooth_sphere" && model != "hunt_crossley")
+    return Fail(why, "contact.model '" + model + "' is unknown (elastic_anchor, smooth_sphere, hunt_crossley)");
   if (!Positive(stiffness)) return Fail(why, "contact.stiffness must be > 0 Pa");
   if (!NonNegative(dissipation)) return Fail(why, "contact.dissipation must be >= 0 s/m");
   if (!NonNegative(static_friction)) return Fail(why, "contact.static_friction must be >= 0");

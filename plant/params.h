@@ -27,6 +27,9 @@ namespace gaitlab {
 /// Foot-ground contact: Hertz / Hunt-Crossley normal force and an elastic-anchor stick-slip
 /// Coulomb friction model (no mu*F/v_t regularisation stiffness).
 struct ContactParams {
+  std::string model = "elastic_anchor";  ///< elastic_anchor (gaitlab's, see contact.h) |
+                                         ///< smooth_sphere (Simbody SmoothSphereHalfSpaceForce) |
+                                         ///< hunt_crossley (Simbody CompliantContactSubsystem)
   double stiffness = 1.0e7;          ///< Pa, effective Hertz modulus E* of the foot-ground pair;
                                      ///< F = (4/3) E* sqrt(R) d^(3/2)
   double dissipation = 1.0;          ///< s/m, Hunt-Crossley c: F *= (1 + 1.5 c d_dot)
@@ -39,6 +42,7 @@ struct ContactParams {
 
   template <class V>
   void VisitFields(V& v) {
+    v("model", model, "elastic_anchor | smooth_sphere | hunt_crossley (Simbody's, regularised friction)");
     v("stiffness", stiffness, "Pa, effective Hertz modulus E*: F = 4/3 E* sqrt(R) d^1.5");
     v("dissipation", dissipation, "s/m, Hunt-Crossley dissipation c");
     v("static_friction", static_friction, "static friction coefficient mu_s");

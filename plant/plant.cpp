@@ -153,8 +153,13 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
 
   std::vector<ContactSphere> spheres;
   for (const FootSpec& f : model_->feet) spheres.push_back({mobods_[f.body], f.p_BS, f.radius});
-  contact_ = new FootContactForce(matter_, forces_, spheres, params_.contact, params_.ground);
+  // The elastic-anchor model always exists: it answers the contact queries. When one of
+  // Simbody's own contact models is chosen (for comparison), it applies no force itself.
+  ContactParams query_params = params_.contact;
+  contact_ = new FootContactForce(matter_, forces_, spheres, query_params, params_.ground);
+  contact_->SetApplyForces(params_.contact.model == "elastic_anchor");
   SimTK::Force::Custom(forces_, contact_);
+  AddSimbodyContact(spheres);
   SimTK::Force::Custom(forces_, new JointForces(forces_, &joint_forces_, params_.limits, &tau_index_));
   state_ = system_.realizeTopology();
   system_.realizeModel(state_);
@@ -167,6 +172,42 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   applied_tau_ = Vector(NumJoints(), 0.0);
   if (params_.sim.integrator != "semi_explicit_euler") integ_ = MakeIntegrator(system_, params_.sim);
   StateChanged();
+}
+
+// Simbody's Hertz models take a "plane-strain modulus" E per material; two equal materials
+// combine to an effective E* = E / 2^(3/2), so E = 2^(3/2) E* reproduces gaitlab's force law.
+void Plant::AddSimbodyContact(const std::vector<ContactSphere>& spheres) {
+  const ContactParams& c = params_.contact;
+  if (c.model == "elastic_anchor") return;
+  const double E = std::pow(2.0, 1.5) * c.stiffness;
+  const SimTK::Rotation R_slope(params_.ground.slope, SimTK::YAxis);  // normal (-sin, 0, cos)
+  if (c.model == "smooth_sphere") {
+    // As Simbody's HalfSpace, the force's half space is x > 0 of its frame: turn x downwards.
+    const SimTK::Transform X_GH(R_slope * SimTK::Rotation(SimTK::Pi / 2, SimTK::YAxis), Vec3(0, 0, params_.ground.height));
+    for (const ContactSphere& sp : spheres) {
+      SimTK::SmoothSphereHalfSpaceForce f(forces_);
+      f.setParameters(E, c.dissipation, c.static_friction, c.dynamic_friction, 0.0, c.transition_velocity, 1e-5, 300, 50);
+      f.setContactSphereBody(matter_.getMobilizedBody(sp.body));
+      f.setContactSphereLocationInBody(sp.p_BS);
+      f.setContactSphereRadius(sp.radius);
+      f.setContactHalfSpaceBody(matter_.Ground());
+      f.setContactHalfSpaceFrame(X_GH);
+    }
+    return;
+  }
+  // hunt_crossley: CompliantContactSubsystem with a HuntCrossleyForce.
+  tracker_ = std::make_unique<SimTK::ContactTrackerSubsystem>(system_);
+  compliant_ = std::make_unique<SimTK::CompliantContactSubsystem>(system_, *tracker_);
+  compliant_->setTransitionVelocity(c.transition_velocity);
+  const SimTK::ContactMaterial material(E, c.dissipation, c.static_friction, c.dynamic_friction, 0.0);
+  // Simbody's HalfSpace occupies x > 0 of its frame: rotate so that it is the region below z = height.
+  matter_.Ground().updBody().addContactSurface(
+      SimTK::Transform(R_slope * SimTK::Rotation(SimTK::Pi / 2, SimTK::YAxis), Vec3(0, 0, params_.ground.height)),
+      SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material));
+  for (const ContactSphere& sp : spheres)
+    const_cast<SimTK::MobilizedBody&>(matter_.getMobilizedBody(sp.body))
+        .updBody()
+        .addContactSurface(SimTK::Transform(sp.p_BS), SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sp.radius), material));
 }
 
 const std::string& Plant::JointName(int j) const { return model_->bodies[joint_bodies_[j]].joint; }

@@ -123,6 +123,7 @@ class Plant {
   void Realize(SimTK::Stage stage) const { system_.realize(state_, stage); }
   void StateChanged();
   StepResult StepOwn();
+  void AddSimbodyContact(const std::vector<ContactSphere>& spheres);
   StepResult CheckFinite(const SimTK::State& s) const;
   SimTK::Vector_<SimTK::SpatialVec> GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
 
@@ -140,6 +141,8 @@ class Plant {
   SimTK::DiscreteVariableIndex tau_index_;
   SimTK::Vector applied_tau_;
   mutable SimTK::State state_;
+  std::unique_ptr<SimTK::ContactTrackerSubsystem> tracker_;      ///< only for contact.model = hunt_crossley
+  std::unique_ptr<SimTK::CompliantContactSubsystem> compliant_;
   std::unique_ptr<SimTK::Integrator> integ_;
   bool integ_ready_ = false;
   long own_steps_ = 0;

@@ -2,3 +2,6 @@ add_subdirectory(lib)
 add_subdirectory(plant)
 add_subdirectory(gait)
 add_subdirectory(learn)
+
+# End-to-end CLI checks (JSON interface, bad-input errors).
+add_test(NAME CliEndToEnd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})

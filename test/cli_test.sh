@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# End-to-end checks of the gaitlab CLI: JSON keys of the interface, one-line errors with a
+# non-zero exit for bad input, and a physical sanity check of `contact rest`.
+# usage: cli_test.sh GAITLAB_BINARY SOURCE_DIR
+set -u
+G=$1
+SRC=$2
+REF=$SRC/../shared/reference
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "PASS $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+
+json_has() {  # file key...
+  python3 - "$@" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+missing = [k for k in sys.argv[2:] if k not in d]
+sys.exit(1 if missing else 0)
+PY
+}
+
+# info: keys and numbers
+if "$G" info --json >"$T/info.json" && json_has "$T/info.json" robot mass dofs joints feet &&
+   python3 -c "
+import json; d=json.load(open('$T/info.json'))
+assert d['dofs']==18 and abs(d['mass']-84.756)<1e-9 and len(d['joints'])==12 and len(d['feet'])==4
+j=d['joints'][0]; assert set(['name','type','lower','upper','effort','velocity'])<=set(j)
+assert set(['link','radius'])<=set(d['feet'][0])"; then ok "info --json"; else bad "info --json"; fi
+
+if "$G" info --fixed-base --json | python3 -c "import json,sys; assert json.load(sys.stdin)['dofs']==12"; then
+  ok "info --fixed-base"; else bad "info --fixed-base"; fi
+if "$G" info --urdf "$REF/anymal_b.urdf" --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['dofs']==18 and len(d['feet'])==4"; then
+  ok "info anymal_b"; else bad "info anymal_b"; fi
+
+# bad input: one line on stderr naming the culprit, non-zero exit, no crash
+expect_error() {  # name pattern cmd...
+  local name=$1 pat=$2
+  shift 2
+  "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  if [ $rc -ne 0 ] && [ $rc -lt 128 ] && [ "$(wc -l <"$T/err")" -eq 1 ] && grep -q "$pat" "$T/err"; then
+    ok "$name"
+  else
+    bad "$name (rc=$rc: $(cat "$T/err"))"
+  fi
+}
+expect_error "missing urdf" "nope.urdf" "$G" info --urdf "$T/nope.urdf"
+echo '<robot name="x"><link name="a"></robot>' >"$T/broken.urdf"
+expect_error "malformed urdf" "broken.urdf" "$G" info --urdf "$T/broken.urdf"
+sed 's/<mass value="2.93"/<mass value="-2.93"/' "$SRC/data/hyq.urdf" >"$T/negmass.urdf"
+expect_error "negative mass" "hipassembly" "$G" info --urdf "$T/negmass.urdf"
+expect_error "unknown foot link" "no_such_foot" "$G" info --foot-links no_such_foot
+expect_error "unknown parameter" "contact.stifness" "$G" contact rest --set contact.stifness=1
+expect_error "non-physical parameter" "contact.stiffness" "$G" contact rest --set contact.stiffness=-5
+expect_error "NaN parameter" "contact.dissipation" "$G" contact rest --set contact.dissipation=nan
+expect_error "unknown joint" "lf_knee" "$G" dynamics --joint lf_knee=0,0,0
+
+# dynamics: a named joint's torque is reported for every joint
+if "$G" dynamics --fixed-base --joint lf_kfe_joint=-1.5,0,0 --json | python3 -c "
+import json,sys; d=json.load(sys.stdin); assert len(d['tau'])==12 and abs(d['tau']['lf_kfe_joint'])>0.1"; then
+  ok "dynamics"; else bad "dynamics"; fi
+
+# contact rest: total normal force = weight (0.5%)
+if "$G" contact rest --json >"$T/rest.json" && json_has "$T/rest.json" weight total_normal_force feet settled &&
+   python3 -c "
+import json; d=json.load(open('$T/rest.json'))
+assert abs(d['total_normal_force']-d['weight'])<0.005*d['weight'] and d['settled']
+assert all(set(['link','normal_force','penetration'])<=set(f) for f in d['feet'])"; then
+  ok "contact rest"; else bad "contact rest"; fi
+
+# config file (YAML) overrides a default
+printf 'contact:\n  stiffness: 2.0e7\n' >"$T/c.yaml"
+if "$G" contact rest --config "$T/c.yaml" --json | python3 -c "
+import json,sys; d=json.load(sys.stdin); p=d['feet'][0]['penetration']; assert 0.0012<p<0.0016, p"; then
+  ok "config yaml"; else bad "config yaml"; fi
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
