@@ -8,4 +8,5 @@ void RegisterInfo(CLI::App& root);
 void RegisterContact(CLI::App& root);
 void RegisterDynamics(CLI::App& root);
 void RegisterBench(CLI::App& root);
+void RegisterSimulate(CLI::App& root);
 }  // namespace gaitlab::app

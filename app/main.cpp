@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   gaitlab::app::RegisterContact(root);
   gaitlab::app::RegisterDynamics(root);
   gaitlab::app::RegisterBench(root);
+  gaitlab::app::RegisterSimulate(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -33,8 +33,8 @@
 //      configuration, knees toward the trunk centre).  Pass knee = ±1 to override.
 //   3. Each angle is taken as the 2π-equivalent nearest the home pose (inside the joint limits
 //      if one is), then polished by at most two Newton steps on Fk when the axes were only
-//      approximately perpendicular/parallel (for exact URDF axes the step is skipped: the
-//      closed form already meets Fk to ~1e-15 m).
+//      approximately perpendicular/parallel (skew above 1e-12 rad; below it the step is
+//      skipped and the closed form meets Fk to ~1e-13 m: HyQ's π/2 written to 12 digits).
 //
 // Unreachable targets.  A target closer to the HAA axis than |b_y| ("inside the hip"), or
 // whose in-plane distance D from the HFE axis is above |t| + |s| ("too far") or below

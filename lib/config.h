@@ -12,6 +12,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -56,7 +57,12 @@ struct FromJsonVisitor {
         CheckFinite(value, where);
       } else if constexpr (std::is_same_v<T, int>) {
         Require(it->is_number_integer(), "parameter " + where + " must be an integer");
-        value = it->template get<int>();
+        const long long x = it->template get<long long>();
+        Require(x >= std::numeric_limits<int>::min() && x <= std::numeric_limits<int>::max() &&
+                    !(it->is_number_unsigned() && it->template get<unsigned long long>() >
+                                                      static_cast<unsigned long long>(std::numeric_limits<int>::max())),
+                "parameter " + where + " is out of the integer range");
+        value = static_cast<int>(x);
       } else if constexpr (std::is_same_v<T, bool>) {
         Require(it->is_boolean(), "parameter " + where + " must be true or false");
         value = it->template get<bool>();
@@ -88,7 +94,10 @@ struct OverrideVisitor {
     if constexpr (std::is_same_v<T, double>) {
       value = ParseDouble(text, where);
     } else if constexpr (std::is_same_v<T, int>) {
-      value = static_cast<int>(ParseInt(text, where));
+      const long x = ParseInt(text, where);
+      Require(x >= std::numeric_limits<int>::min() && x <= std::numeric_limits<int>::max(),
+              "parameter " + where + ": '" + text + "' is out of the integer range");
+      value = static_cast<int>(x);
     } else if constexpr (std::is_same_v<T, bool>) {
       value = ParseBool(text, where);
     } else if constexpr (std::is_same_v<T, std::string>) {
@@ -129,8 +138,10 @@ Json ToJson(const Params& p) {
 /// Reads the fields present in `j` into `p`; unknown keys are errors naming `group.key`.
 /// Validates the result with p.IsValid().
 template <class Params>
-void FromJson(const Json& j, const std::string& group, Params* p) {
+void FromJson(const Json& j, const std::string& group, Params* target) {
   Require(j.is_object(), "parameter group '" + group + "' must be an object");
+  Params copy = *target;  // *target changes only if everything is valid
+  Params* p = &copy;
   std::vector<std::string> seen;
   config_detail::FromJsonVisitor v{&j, group, &seen};
   p->VisitFields(v);
@@ -142,18 +153,22 @@ void FromJson(const Json& j, const std::string& group, Params* p) {
   std::string why;
   const bool valid = p->IsValid(&why);  // before building the message: argument order is unspecified
   Require(valid, "invalid parameters in group '" + group + "': " + why);
+  *target = copy;
 }
 
 /// Sets one field from text, as `--set group.field=text` does; validates the struct.
 template <class Params>
 void ApplyOverride(const std::string& group, const std::string& field, const std::string& text,
-                   Params* p) {
+                   Params* target) {
+  Params copy = *target;  // *target changes only if the result is valid
+  Params* p = &copy;
   config_detail::OverrideVisitor v{field, text, group + "." + field};
   p->VisitFields(v);
   Require(v.found, "unknown parameter " + group + "." + field);
   std::string why;
   const bool valid = p->IsValid(&why);
   Require(valid, "invalid value for " + group + "." + field + ": " + why);
+  *target = copy;
 }
 
 /// One "group.field = default — doc" line per field, for --help texts and docs.

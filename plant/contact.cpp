@@ -45,7 +45,10 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   const Vec3 v_GC = body.findStationVelocityInGround(state, p_BC);
   const double pen_rate = -(~n_G_ * v_GC);
   const double k = (4.0 / 3.0) * p_.stiffness * std::sqrt(s.radius);
-  const double fn = k * std::pow(out.penetration, 1.5) * (1 + 1.5 * p_.dissipation * pen_rate);
+  const ContactAnchor& a = Anchors(state)[i];
+  const double f_el = k * std::pow(out.penetration, 1.5);
+  const double c_n = 1.5 * p_.dissipation * f_el;  // N s/m
+  const double fn = f_el + c_n * pen_rate;
   if (fn <= 0) return out;  // separating faster than the dissipation allows: no pull
   out.in_contact = true;
   out.normal_force = fn;
@@ -53,20 +56,23 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   out.slip_velocity_G = v_t;
 
   Vec3 f_t(0);
-  const ContactAnchor& a = Anchors(state)[i];
   const double k_t = fn / p_.stick_length;
+  const double c_t = k_t * p_.tangential_time;
   if (a.active) {
     Vec3 stretch = p_GC - a.p_GA;
     stretch -= (~n_G_ * stretch) * n_G_;
-    f_t = -k_t * stretch - k_t * p_.tangential_time * v_t;
+    f_t = -k_t * stretch - c_t * v_t;
     out.sliding = a.sliding;
   } else {
     // First touch since the last update: damping only, anchored where it touched.
-    f_t = -k_t * p_.tangential_time * v_t;
+    f_t = -c_t * v_t;
   }
   const double cap = (out.sliding ? p_.dynamic_friction : p_.static_friction) * fn;
   const double mag = f_t.norm();
-  if (mag > cap) f_t *= cap / mag;
+  if (mag > cap) {
+    f_t *= cap / mag;
+    out.capped = true;
+  }
   out.force_G = fn * n_G_ + f_t;
   return out;
 }
@@ -106,7 +112,7 @@ void FootContactForce::UpdateAnchors(SimTK::State& state) const {
     const ContactSample& c = samples[i];
     ContactAnchor& a = anchors[i];
     if (!c.in_contact) {
-      a = ContactAnchor();
+      a.active = a.sliding = false;
       continue;
     }
     const Vec3 p_surface = c.p_GC + (HeightAbove(c.p_GC) * -1.0) * n_G_;  // project onto plane

@@ -41,6 +41,7 @@ struct ContactSample {
   SimTK::Vec3 slip_velocity_G{0};  ///< m/s, tangential velocity of the contact point
   bool in_contact = false;
   bool sliding = false;
+  bool capped = false;        ///< the tangential force sits on the friction cone
 };
 
 struct ContactSphere {

@@ -158,9 +158,11 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   ContactParams query_params = params_.contact;
   contact_ = new FootContactForce(matter_, forces_, spheres, query_params, params_.ground);
   contact_->SetApplyForces(params_.contact.model == "elastic_anchor");
+
   SimTK::Force::Custom(forces_, contact_);
   AddSimbodyContact(spheres);
   SimTK::Force::Custom(forces_, new JointForces(forces_, &joint_forces_, params_.limits, &tau_index_));
+  external_ = SimTK::Force::DiscreteForces(forces_, matter_);
   state_ = system_.realizeTopology();
   system_.realizeModel(state_);
   for (size_t j = 0; j < joint_bodies_.size(); ++j) {
@@ -270,6 +272,12 @@ void Plant::PlaceOnGround(double clearance) {
   Transform X = base.getBodyTransform(state_);
   X.updP() += (clearance - lowest) * contact_->Normal();
   base.setQToFitTransform(state_, X);
+}
+
+void Plant::SetBaseExternalForce(const Vec3& F_G) {
+  SimTK::State& s = integ_ && integ_ready_ ? integ_->updAdvancedState() : state_;
+  external_.setOneBodyForce(s, matter_.getMobilizedBody(mobods_[0]), SpatialVec(Vec3(0), F_G));
+  if (integ_ && integ_ready_) integ_->reinitialize(Stage::Dynamics, false);
 }
 
 StepResult Plant::Step(const Vector& tau) {
@@ -468,7 +476,7 @@ Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_
 
 Vector Plant::ForwardDynamics(const Vector& tau, const std::vector<Vec3>& foot_forces) const {
   Require(tau.size() == NumMobilities(), "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries");
-  system_.realize(State(), Stage::Velocity);
+  system_.realize(State(), Stage::Dynamics);  // calcAcceleration needs the articulated inertias
   Vector udot;
   SimTK::Vector_<SpatialVec> A_GB;
   matter_.calcAccelerationIgnoringConstraints(State(), tau, GravityAndFootForces(foot_forces), udot, A_GB);

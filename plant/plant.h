@@ -73,6 +73,9 @@ class Plant {
   void PlaceOnGround(double clearance);
   void ResetTime();
 
+  /// External force (N, in G) applied at the base origin until changed (e.g. a push).
+  void SetBaseExternalForce(const SimTK::Vec3& F_G);
+
   // ---- stepping ----
   /// Advances one control period with `tau` (Nm per joint) held, saturated at effort limits.
   StepResult Step(const SimTK::Vector& tau);
@@ -139,6 +142,7 @@ class Plant {
   std::vector<JointForceSpec> joint_forces_;  ///< read by the joint force element
   FootContactForce* contact_ = nullptr;  ///< owned by the force subsystem
   SimTK::DiscreteVariableIndex tau_index_;
+  SimTK::Force::DiscreteForces external_;
   SimTK::Vector applied_tau_;
   mutable SimTK::State state_;
   std::unique_ptr<SimTK::ContactTrackerSubsystem> tracker_;      ///< only for contact.model = hunt_crossley

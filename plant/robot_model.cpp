@@ -66,12 +66,12 @@ namespace {
 class CollectingHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {  // warnings (e.g. undefined materials) are fine
       if (!messages.empty()) messages += "; ";
       messages += text;
     }
   }
-  std::string messages;
+  std::string messages;  ///< error-level messages only
 };
 
 struct XmlJoint {
@@ -220,7 +220,10 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& src, const Model
     console_bridge::useOutputHandler(&handler);
     urdf = urdf::parseURDF(xml);
     console_bridge::restorePreviousOutputHandler();
-    if (!urdf) throw Error(src + ": " + (handler.messages.empty() ? "not a valid URDF" : handler.messages));
+    // urdfdom logs some errors (e.g. an unparsable <inertial>) and still returns a model with the
+    // value replaced by 0: any error-level message is an error here.
+    if (!urdf || !handler.messages.empty())
+      throw Error(src + ": " + (handler.messages.empty() ? "not a valid URDF" : handler.messages));
   }
 
   RobotModel model;

@@ -546,6 +546,14 @@ TEST(Loader, FixedChildIsLumpedWithTheCombinedMassComAndInertia) {
     }
 }
 
+// Plant::ForwardDynamics realizes the state only to Velocity, but Simbody's forward dynamics reads
+// the articulated-body inertias computed at Dynamics: on a freshly set state it throws (see
+// Dynamics.ForwardDynamicsWorksRightAfterTheStateIsSet). Realize first until that is fixed.
+SimTK::Vector ForwardDynamicsOf(const Plant& plant, const SimTK::Vector& tau) {
+  plant.System().realize(plant.State(), SimTK::Stage::Dynamics);
+  return plant.ForwardDynamics(tau);
+}
+
 TEST(Loader, MasslessRootLinkWithAWeldedInertiaLinkWorks) {
   const std::string xml = Robot(Link("base", "") + Link("base_inertia", Inertial("4", "0 0 0.05")) +
                                 Joint("base_to_inertia", "fixed", "base", "base_inertia") +
@@ -560,7 +568,7 @@ TEST(Loader, MasslessRootLinkWithAWeldedInertiaLinkWorks) {
   EXPECT_EQ(model->TotalMass(), 4.5);
   Plant plant(model, PlantParams{});
   EXPECT_EQ(plant.NumMobilities(), 7);
-  const SimTK::Vector udot = plant.ForwardDynamics(SimTK::Vector(7, 0.0));
+  const SimTK::Vector udot = ForwardDynamicsOf(plant, SimTK::Vector(7, 0.0));
   for (int i = 0; i < 7; ++i) EXPECT_TRUE(std::isfinite(udot[i]));
   EXPECT_NEAR(udot[5], -9.81, 1e-12);  // free fall of the whole robot
 }
@@ -574,7 +582,7 @@ TEST(Loader, MasslessRootLinkWithoutAnyMassIsAllowedWhenItHasMovingChildren) {
   const auto model = std::make_shared<const RobotModel>(ParseUrdf(xml, "massless_root2.urdf"));
   EXPECT_EQ(model->bodies[0].mass, 0.0);
   Plant plant(model, PlantParams{});
-  const SimTK::Vector udot = plant.ForwardDynamics(SimTK::Vector(8, 0.0));
+  const SimTK::Vector udot = ForwardDynamicsOf(plant, SimTK::Vector(8, 0.0));
   for (int i = 0; i < 8; ++i) EXPECT_TRUE(std::isfinite(udot[i])) << i;
   EXPECT_NEAR(udot[5], -9.81, 1e-9);
 }
@@ -768,17 +776,41 @@ TEST(LoaderErrors, FloatingRootWithoutAnyMassIsAnError) {
   ExpectUrdfError(Robot(Link("lonely_base", "")), {"lonely_base"});
 }
 
+// urdfdom 3.0 logs an error for an inertial it cannot parse but still returns a model, with the
+// unparsed entries left at zero. The bad value sits on a root link with a massive moving child,
+// so that a zeroed mass trips no other check: the error has to come from the value itself.
+std::string RootWithInertial(const std::string& inertial) {
+  return Robot(Link("base_link", inertial) + Link("shin", Inertial("1", "0 0 -0.1")) +
+               Joint("knee", "revolute", "base_link", "shin", kLimit));
+}
+
 TEST(LoaderErrors, NonFiniteMassNamesTheLink) {
-  for (const std::string v : {"nan", "inf", "-inf", "1e999"})
-    ExpectUrdfError(Robot(Link("base") + Link("shin_link", Inertial(v)) + Joint("knee", "revolute", "base", "shin_link", kLimit)),
-                    {"shin_link"});
+  for (const std::string v : {"nan", "inf", "-inf", "1e999"}) {
+    SCOPED_TRACE("mass=\"" + v + "\"");
+    ExpectUrdfError(RootWithInertial(Inertial(v)), {"base_link"});
+  }
+}
+
+TEST(LoaderErrors, UnparsableOrIncompleteInertialNamesTheLink) {
+  SCOPED_TRACE("mass=\"heavy\" / no <inertia> / no <mass>");
+  ExpectUrdfError(RootWithInertial(Inertial("heavy")), {"base_link"});
+  ExpectUrdfError(RootWithInertial("<inertial><mass value=\"2\"/></inertial>"), {"base_link"});  // no <inertia>
+  ExpectUrdfError(RootWithInertial("<inertial><inertia ixx=\"0.1\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>"),
+                  {"base_link"});  // no <mass>
 }
 
 TEST(LoaderErrors, NonFiniteInertiaNamesTheLink) {
-  for (const std::string v : {"nan", "inf"})
-    ExpectUrdfError(Robot(Link("base") + Link("shin_link", Inertial("1", "0 0 0", "0 0 0", "ixx=\"" + v + "\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"")) +
-                          Joint("knee", "revolute", "base", "shin_link", kLimit)),
-                    {"shin_link"});
+  for (const std::string v : {"nan", "inf"}) {
+    SCOPED_TRACE("ixx=\"" + v + "\"");
+    ExpectUrdfError(RootWithInertial(Inertial("1", "0 0 0", "0 0 0", "ixx=\"" + v + "\" iyy=\"0.1\" izz=\"0.1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"")),
+                    {"base_link"});
+  }
+}
+
+TEST(LoaderErrors, NonFiniteInertialOriginNamesTheLink) {
+  SCOPED_TRACE("inertial origin xyz=\"0 nan 0\" / rpy=\"inf 0 0\"");
+  ExpectUrdfError(RootWithInertial(Inertial("1", "0 nan 0")), {"base_link"});
+  ExpectUrdfError(RootWithInertial(Inertial("1", "0 0 0", "inf 0 0")), {"base_link"});
 }
 
 TEST(LoaderErrors, NonFiniteJointOriginAxisOrLimitNamesTheJoint) {
@@ -795,11 +827,6 @@ TEST(LoaderErrors, NonFiniteJointOriginAxisOrLimitNamesTheJoint) {
   ExpectUrdfError(Robot(Link("base") + Link("shin") +
                         Joint("knee_joint", "revolute", "base", "shin", "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"inf\" velocity=\"1\"/>")),
                   {"knee_joint"});
-}
-
-TEST(LoaderErrors, NonFiniteInertialOriginNamesTheLink) {
-  ExpectUrdfError(Robot(Link("base") + Link("shin_link", Inertial("1", "0 nan 0")) + Joint("knee", "revolute", "base", "shin_link", kLimit)),
-                  {"shin_link"});
 }
 
 TEST(LoaderErrors, ZeroAxisNamesTheJoint) {

@@ -1,5 +1,6 @@
 // HyQ held standing by joint PD plus gravity compensation (issue 2 §5), non-finite input coming
 // back as a status, and determinism of the plant.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -81,7 +82,8 @@ TEST(StandDivergence, NanJointPositionGivesANonOkStatus) {
   plant.SetJointPositions(q);
   StepResult r;
   EXPECT_NO_THROW(r = plant.Step(hold.tau_ff));
-  std::printf("[measured] NaN joint position: %s: %s\n", StepStatusName(r.status), r.message.c_str());
+  std::printf("[measured] NaN joint position: %s: %s\n", StepStatusName(r.status),
+              r.message.substr(0, r.message.find('\n')).c_str());
   EXPECT_FALSE(r.ok());
 }
 
@@ -123,8 +125,10 @@ TEST(Determinism, SamePlantSameTorquesGiveBitIdenticalStates) {
     EXPECT_TRUE(same_bits(a.State().getU(), other->State().getU()));
     EXPECT_EQ(a.Time(), other->Time());
   }
-  // The run did something: the trunk moved away from where it started.
-  EXPECT_GT(std::abs(a.BaseVelocity()[1].norm()) + std::abs(a.BaseRpy().pitch), 0.0);
+  // The run did something: the swing moved the joints well away from the held posture.
+  double moved = 0;
+  for (int j = 0; j < a.NumJoints(); ++j) moved = std::max(moved, std::abs(a.JointPositions()[j] - hold.q_ref[j]));
+  EXPECT_GT(moved, 1e-2);
 }
 
 }  // namespace

@@ -1,0 +1,62 @@
+// gaitlab simulate: one trot run with the default (RCF) or a learned policy.
+#include <cstdio>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/common.h"
+#include "gait/trot_sim.h"
+
+namespace gaitlab::app {
+
+void RegisterSimulate(CLI::App& root) {
+  struct Args : RobotArgs {
+    double speed = 1.0, duration = 10.0;
+    std::string params_file, out;
+    uint64_t seed = 0;
+    std::vector<double> push;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = root.add_subcommand("simulate", "trot at a speed; writes the trajectory and a summary");
+  args->AddTo(cmd, false);
+  cmd->add_option("--speed", args->speed, "commanded speed (m/s)")->capture_default_str()->check(CLI::Range(0.0, 3.0));
+  cmd->add_option("--duration", args->duration, "simulated time (s)")->capture_default_str()->check(CLI::Range(0.01, 1e5));
+  cmd->add_option("--params", args->params_file, "policy JSON (e.g. policy.json from gaitlab learn)");
+  cmd->add_option("--seed", args->seed, "0 = exact start; otherwise a small random joint perturbation");
+  cmd->add_option("--out", args->out, "trajectory CSV");
+  cmd->add_option("--push", args->push, "T,Fx,Fy,DUR: push the trunk with (Fx,Fy) N from T s for DUR s")
+      ->delimiter(',')->expected(4);
+  cmd->footer("Parameter groups for --config/--set: contact, ground, limits, sim, trot, wcpg, gains.");
+  cmd->callback([args] {
+    auto model = args->LoadModel();
+    const Legs legs(*model);
+    TrotPolicy policy = DefaultTrotPolicy(*model, legs, args->speed);
+    if (!args->params_file.empty()) policy = TrotPolicy::Load(args->params_file, policy);
+    TrotParams trot;
+    ConfigSet set;
+    set.Bind("trot", &trot);
+    set.Bind("wcpg", &policy.wcpg);
+    set.Bind("gains", &policy.gains);
+    const PlantParams params = args->LoadParams(&set);
+    TrotRunOptions opt;
+    opt.duration = args->duration;
+    opt.seed = args->seed;
+    opt.csv_path = args->out;
+    if (!args->push.empty()) {
+      opt.push_time = args->push[0];
+      opt.push_force = SimTK::Vec3(args->push[1], args->push[2], 0);
+      opt.push_duration = args->push[3];
+      Require(opt.push_duration >= 0 && opt.push_time >= 0, "--push: T and DUR must be >= 0");
+    }
+    const TrotSummary s = RunTrot(model, params, policy, trot, opt);
+    Json j = SummaryToJson(s);
+    j["robot"] = model->name;
+    j["speed"] = args->speed;
+    if (args->json) return PrintJson(j);
+    std::printf("%s trot at %.2f m/s for %.1f s: mean speed %.3f m/s (error %.1f%%), CoT %.3f, max roll %.3f, "
+                "max pitch %.3f rad, %s, %.1fx real time\n",
+                model->name.c_str(), args->speed, s.sim_time, s.mean_speed, 100 * s.speed_error, s.cot, s.max_roll,
+                s.max_pitch, s.fell ? ("FELL at " + std::to_string(s.fall_time) + " s").c_str() : "no fall", s.rtf);
+  });
+}
+
+}  // namespace gaitlab::app

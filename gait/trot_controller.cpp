@@ -1,0 +1,167 @@
+#include "gait/trot_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "plant/statics.h"
+
+namespace gaitlab {
+
+using SimTK::Rotation;
+using SimTK::Vec3;
+using SimTK::Vector;
+
+bool TrotParams::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& t) {
+    if (why) *why = t;
+    return false;
+  };
+  auto nonneg = [](double x) { return std::isfinite(x) && x >= 0; };
+  if (!nonneg(speed_ramp)) return fail("trot.speed_ramp must be >= 0 s");
+  if (!nonneg(kp_height) || !nonneg(kd_height) || !nonneg(kd_speed) || !nonneg(kp_yaw) || !nonneg(kd_yaw))
+    return fail("trot gains (kp_height, kd_height, kd_speed, kp_yaw, kd_yaw) must be >= 0");
+  if (!nonneg(contact_force)) return fail("trot.contact_force must be >= 0 N");
+  if (gain_phase != "estimator" && gain_phase != "wcpg") return fail("trot.gain_phase must be estimator or wcpg");
+  if (!(max_foot_accel > 0) || !std::isfinite(max_foot_accel)) return fail("trot.max_foot_accel must be > 0");
+  if (!(kinematic_adjustment >= 0 && kinematic_adjustment <= 1))
+    return fail("trot.kinematic_adjustment must be in [0, 1]");
+  return true;
+}
+
+namespace {
+double Wrap(double a) {
+  a = std::fmod(a + M_PI, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return a - M_PI;
+}
+}  // namespace
+
+TrotController::TrotController(std::shared_ptr<const RobotModel> model, const TrotPolicy& policy,
+                               const TrotParams& params, const PhaseEstimatorParams& estimator)
+    : model_(std::move(model)), legs_(*model_), policy_(policy), params_(params), est_params_(estimator),
+      wcpg_(policy.wcpg), estimator_(estimator) {
+  RequireValid(params_);
+  RequireValid(policy_.wcpg, "wcpg");
+  RequireValid(policy_.gains, "gains");
+  mass_scale_ = model_->TotalMass() / 84.756;
+}
+
+void TrotController::Reset(const Plant& plant) {
+  const Rpy rpy = plant.BaseRpy();
+  yaw0_ = rpy.yaw;
+  z0_ = plant.BasePose().p()[2];
+  t_ = 0;
+  ramp_ = -1;
+  wcpg_.SetParams(policy_.wcpg);
+  wcpg_.Reset();
+  PhaseEstimatorParams ep = est_params_;
+  ep.f0 = policy_.wcpg.f;
+  estimator_ = PhaseEstimator(ep);
+  tau_ = Vector(plant.NumJoints(), 0.0);
+  diag_.q_des = plant.JointPositions();
+  diag_.qd_des = Vector(plant.NumJoints(), 0.0);
+  diag_.tau_ff = Vector(plant.NumJoints(), 0.0);
+}
+
+const Vector& TrotController::Compute(const Plant& plant) {
+  const double dt = plant.Params().sim.control_period;
+  // ---- measurements ----
+  const SimTK::Transform X_GB = plant.BasePose();
+  const SimTK::SpatialVec V_GB = plant.BaseVelocity();
+  const Rpy rpy = plant.BaseRpy();
+  const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
+  std::array<bool, kNumLegs> contact{};
+  std::vector<bool> stance(plant.NumFeet(), false);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const ContactSample c = plant.FootContact(legs_.Foot(i));
+    contact[i] = c.in_contact && c.normal_force > params_.contact_force;
+    stance[legs_.Foot(i)] = contact[i];
+  }
+
+  // ---- WCPG, with the step length and speed ramped in ----
+  const double ramp = params_.speed_ramp > 0 ? std::min(1.0, t_ / params_.speed_ramp) : 1.0;
+  if (ramp != ramp_) {
+    WcpgParams p = policy_.wcpg;
+    p.L *= ramp;
+    p.V *= ramp;
+    wcpg_.SetParams(p);
+    ramp_ = ramp;
+  }
+  wcpg_.Step(dt, contact);
+  estimator_.Update(dt, rpy.roll, contact[0]);
+
+  // Horizontal frame H: the base's heading, gravity-aligned. R_BH maps H vectors into B.
+  const Rotation R_GH(rpy.yaw, SimTK::ZAxis);
+  const Rotation R_BH = ~X_GB.R() * R_GH;
+  const double k = params_.kinematic_adjustment;
+  // Targets move with the base (k = 0) or keep the ellipse gravity-aligned (k = 1).
+  Eigen::Matrix3d R_target = Eigen::Matrix3d::Identity();
+  if (k > 0) {
+    const Rotation R = R_BH * Rotation(SimTK::BodyRotationSequence, (1 - k) * rpy.roll, SimTK::XAxis,
+                                       (1 - k) * rpy.pitch, SimTK::YAxis);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_target(r, c) = R[r][c];
+  }
+  // ---- IK per leg ----
+  Vector q_des = q, qd_des(plant.NumJoints(), 0.0);
+  Vector udot(plant.NumMobilities(), 0.0);
+  diag_.ik_unreachable = diag_.ik_clamped = 0;
+  const bool use_est = params_.gain_phase == "estimator";
+  JointGains jg;
+  Vector kp(plant.NumJoints(), 0.0), kd(plant.NumJoints(), 0.0);
+  for (int i = 0; i < kNumLegs; ++i) {
+    const FootCommand& cmd = wcpg_.foot(i);
+    const LegKinematics& leg = legs_.leg(i);
+    Eigen::Vector3d a_OF = cmd.a_OF_H;
+    const double an = a_OF.norm();
+    if (an > params_.max_foot_accel) a_OF *= params_.max_foot_accel / an;
+    const Eigen::Vector3d p_B = leg.HomeFoot() + R_target * cmd.p_OF_H;
+    Eigen::Vector3d ql;
+    const IkResult ik = leg.Ik(p_B, &ql);
+    diag_.ik_unreachable += !ik.reachable;
+    diag_.ik_clamped += ik.clamped;
+    const Eigen::Vector3d qdl = leg.JointRates(ql, R_target * cmd.v_OF_H);
+    const Eigen::Vector3d qddl = leg.JointAccelerations(ql, qdl, R_target * a_OF);
+    legs_.Scatter(i, ql, &q_des);
+    legs_.Scatter(i, qdl, &qd_des);
+    for (int c = 0; c < 3; ++c) udot[plant.JointU(legs_.Joints(i)[c])] = qddl[c];
+    // Gains at this leg's phase.
+    const double phase = use_est ? estimator_.LegPhase(i) : wcpg_.Phase(i);
+    policy_.gains.Evaluate(phase, &jg);
+    for (int c = 0; c < 3; ++c) {
+      kp[legs_.Joints(i)[c]] = std::max(0.0, jg.kp[c]);
+      kd[legs_.Joints(i)[c]] = std::max(0.0, jg.kd[c]);
+    }
+    diag_.wcpg_phase[i] = wcpg_.Phase(i);
+    diag_.gain_phase[i] = phase;
+    diag_.stance_cmd[i] = cmd.stance;
+    diag_.contact[i] = contact[i];
+  }
+
+  // ---- trunk stabilisation wrench (in H, then G), moments about the base origin ----
+  const Vec3 w_H = ~R_GH * V_GB[0], v_H = ~R_GH * V_GB[1];
+  const GainPolicy& g = policy_.gains;
+  const Vec3 M_H(g.kp_roll * (0 - rpy.roll) - g.kd_roll * w_H[0], g.kp_pitch * (0 - rpy.pitch) - g.kd_pitch * w_H[1],
+                 params_.kp_yaw * Wrap(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
+  const double v_cmd = policy_.wcpg.V * ramp;
+  const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]), mass_scale_ * params_.kd_speed * (0 - v_H[1]),
+                 mass_scale_ * (params_.kp_height * (z0_ - X_GB.p()[2]) - params_.kd_height * v_H[2]));
+  const SimTK::SpatialVec W_G(R_GH * M_H, R_GH * F_H);
+
+  // ---- InvDyn with the trunk load and the stabilisation wrench on the stance feet ----
+  Vector tau_ff(plant.NumJoints(), 0.0);
+  if (params_.inverse_dynamics) {
+    tau_ff = SolveStanceDynamics(plant, udot, stance, W_G).joint_torques;
+  }
+  for (int j = 0; j < plant.NumJoints(); ++j) tau_[j] = tau_ff[j] + kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]);
+
+  diag_.phase_error = Wrap(estimator_.LegPhase(0) - wcpg_.Phase(0));
+  diag_.frequency = estimator_.frequency();
+  diag_.q_des = q_des;
+  diag_.qd_des = qd_des;
+  diag_.tau_ff = tau_ff;
+  t_ += dt;
+  return tau_;
+}
+
+}  // namespace gaitlab

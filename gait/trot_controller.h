@@ -1,0 +1,101 @@
+// The trot controller (Pontón 2014 §II, on the RCF of Barasuol 2013), one call per control tick:
+//
+//   1. WCPG: per leg a half-ellipse swing and a straight stance line at ground speed, relative to
+//      the leg's origin (its home-pose foot position), in the horizontal frame H.
+//   2. Inverse kinematics: foot targets in the base frame -> qd, qd_dot, qd_ddot per leg.
+//   3. Impedance + inverse dynamics:
+//        tau = InvDyn(q, qdot, qdd_d) + KP(phase) (qd - q) + KD(phase) (qd_dot - qdot),
+//      InvDyn floating-base: the trunk's load is distributed over the stance feet (minimum-norm
+//      ground forces) and mapped through the foot Jacobians; the legs' own dynamics from Simbody
+//      (plant/statics.h SolveStanceDynamics).
+//   4. Trunk stabilisation: a roll/pitch PD (GAIN set), plus yaw, height and forward-speed
+//      terms (TrotParams), as a desired trunk wrench that the same force distribution realises
+//      through the stance legs only, so the foot trajectories are not disturbed.
+//   5. Phase estimation: an adaptive frequency oscillator on the roll angle with phase resetting
+//      at touch-down schedules the gains (or the WCPG's own phase, `trot.gain_phase = wcpg`).
+//
+// Tuning guide (TrotParams): the trot falls over sideways -> raise trunk roll gains (GAIN set);
+// the trunk sags -> raise kp_height; speed lags the command -> raise kd_speed; the start is
+// violent -> lengthen speed_ramp.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "gait/leg_kinematics.h"
+#include "gait/phase_estimator.h"
+#include "gait/trot_policy.h"
+#include "plant/plant.h"
+
+namespace gaitlab {
+
+struct TrotParams {
+  double speed_ramp = 1.0;         ///< s, WCPG step length and speed ramp from 0 at the start
+  double kp_height = 3000.0;       ///< N/m, trunk height stiffness (HyQ; scaled by mass ratio)
+  double kd_height = 300.0;        ///< N s/m, trunk height damping
+  double kd_speed = 100.0;         ///< N s/m, forward/lateral velocity damping toward the command
+  double kp_yaw = 100.0;           ///< Nm/rad, heading hold
+  double kd_yaw = 100.0;           ///< Nm s/rad
+  double contact_force = 20.0;     ///< N, normal force above which a foot counts as in stance
+  std::string gain_phase = "estimator";  ///< estimator | wcpg: phase that schedules the gains
+  double max_foot_accel = 50.0;    ///< m/s^2, clamp of the WCPG foot acceleration fed to InvDyn
+  double kinematic_adjustment = 0.0;  ///< 0..1, rotate foot targets by this fraction of roll/pitch
+  bool inverse_dynamics = true;    ///< include the InvDyn feed-forward term
+  template <class V>
+  void VisitFields(V& v) {
+    v("speed_ramp", speed_ramp, "s, ramp of step length and speed from 0 at the start");
+    v("kp_height", kp_height, "N/m, trunk height stiffness (HyQ; scaled by mass)");
+    v("kd_height", kd_height, "N s/m, trunk height damping (HyQ; scaled by mass)");
+    v("kd_speed", kd_speed, "N s/m, velocity damping toward the command (HyQ; scaled by mass)");
+    v("kp_yaw", kp_yaw, "Nm/rad, heading hold");
+    v("kd_yaw", kd_yaw, "Nm s/rad, yaw rate damping");
+    v("contact_force", contact_force, "N, normal force above which a foot is in stance");
+    v("gain_phase", gain_phase, "estimator | wcpg: the phase that schedules the gains");
+    v("max_foot_accel", max_foot_accel, "m/s^2, clamp of the foot acceleration fed to InvDyn");
+    v("kinematic_adjustment", kinematic_adjustment, "0..1, fraction of roll/pitch applied to foot targets");
+    v("inverse_dynamics", inverse_dynamics, "include the inverse-dynamics feed-forward");
+  }
+  bool IsValid(std::string* why) const;
+};
+
+/// What the controller did on its last tick (for logs and tests).
+struct TrotDiagnostics {
+  std::array<double, kNumLegs> wcpg_phase{}, gain_phase{};
+  std::array<bool, kNumLegs> stance_cmd{}, contact{};
+  double phase_error = 0;  ///< rad, estimator phase - WCPG phase of leg LF, wrapped to (-pi, pi]
+  double frequency = 0;    ///< Hz, estimated stride frequency
+  int ik_unreachable = 0, ik_clamped = 0;  ///< legs this tick
+  SimTK::Vector q_des, qd_des, tau_ff;
+};
+
+class TrotController {
+ public:
+  TrotController(std::shared_ptr<const RobotModel> model, const TrotPolicy& policy, const TrotParams& params = {},
+                 const PhaseEstimatorParams& estimator = {});
+
+  /// Call once with the plant standing in its start posture (sets heading and height targets).
+  void Reset(const Plant& plant);
+  /// Joint torques (Nm, plant joint order) for this tick; call exactly once per control period.
+  const SimTK::Vector& Compute(const Plant& plant);
+
+  const TrotDiagnostics& Diagnostics() const { return diag_; }
+  const Legs& LegSet() const { return legs_; }
+  const TrotPolicy& Policy() const { return policy_; }
+  const Wcpg& Cpg() const { return wcpg_; }
+
+ private:
+  std::shared_ptr<const RobotModel> model_;
+  Legs legs_;
+  TrotPolicy policy_;
+  TrotParams params_;
+  PhaseEstimatorParams est_params_;
+  Wcpg wcpg_;
+  PhaseEstimator estimator_;
+  double mass_scale_ = 1;
+  double t_ = 0, yaw0_ = 0, z0_ = 0, ramp_ = -1;
+  SimTK::Vector tau_;
+  TrotDiagnostics diag_;
+};
+
+}  // namespace gaitlab

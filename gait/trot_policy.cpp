@@ -1,0 +1,93 @@
+#include "gait/trot_policy.h"
+
+#include <cmath>
+
+#include "lib/io.h"
+
+namespace gaitlab {
+
+namespace {
+// HyQ reference figures (data/hyq.urdf at its home pose).
+constexpr double kHyqMass = 84.756;        // kg
+constexpr double kHyqLegHeight = 0.5739;   // m, hip joint to foot centre, vertically
+constexpr double kHyqHalfWidth = 0.3233;   // m, lateral foot position
+}  // namespace
+
+Json TrotPolicy::ToJsonValue() const {
+  Json j;
+  j["wcpg"] = ToJson(wcpg);
+  j["gains"] = ToJson(gains);
+  return j;
+}
+
+void TrotPolicy::FromJsonValue(const Json& j, const std::string& source) {
+  Require(j.is_object(), source + ": a policy must be an object with 'wcpg' and 'gains'");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    Require(it.key() == "wcpg" || it.key() == "gains" || it.key() == "speed" || it.key() == "meta",
+            source + ": unknown policy key '" + it.key() + "'");
+  if (j.contains("wcpg")) FromJson(j["wcpg"], "wcpg", &wcpg);
+  if (j.contains("gains")) FromJson(j["gains"], "gains", &gains);
+}
+
+void TrotPolicy::Save(const std::string& path) const { WriteFileAtomic(path, ToJsonValue().dump(2) + "\n"); }
+
+TrotPolicy TrotPolicy::Load(const std::string& path, const TrotPolicy& defaults) {
+  TrotPolicy p = defaults;
+  Json j;
+  try {
+    j = Json::parse(ReadFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": " + e.what());
+  }
+  try {
+    p.FromJsonValue(j, path);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    throw Error(what.rfind(path, 0) == 0 ? what : path + ": " + what);
+  }
+  return p;
+}
+
+RobotScale ScaleFromHyq(const RobotModel& model, const Legs& legs) {
+  double height = 0, width = 0;
+  for (int i = 0; i < kNumLegs; ++i) {
+    const LegGeometry& g = legs.leg(i).Geometry();
+    height += std::abs(legs.HomeFoot(i).z() - g.p_BHfe.z()) / kNumLegs;
+    width += std::abs(legs.HomeFoot(i).y()) / kNumLegs;
+  }
+  RobotScale s;
+  const double m = model.TotalMass();
+  const double l = height / kHyqLegHeight;
+  s.length = l;
+  s.frequency = 1 / std::sqrt(l);
+  s.stiffness = (m / kHyqMass) * l;
+  s.damping = s.stiffness * std::sqrt(l);
+  s.trunk = (m / kHyqMass) * std::pow(width / kHyqHalfWidth, 2);
+  return s;
+}
+
+TrotPolicy DefaultTrotPolicy(const RobotModel& model, const Legs& legs, double speed, int n_bases) {
+  Require(std::isfinite(speed) && speed >= 0 && speed <= 3, "speed must be in [0, 3] m/s");
+  const RobotScale s = ScaleFromHyq(model, legs);
+  TrotPolicy p;
+  p.wcpg = RcfTrotParams(speed);
+  p.wcpg.H *= s.length;
+  p.wcpg.f *= s.frequency;
+  p.wcpg.L = p.wcpg.V * p.wcpg.d / p.wcpg.f;  // RCF rule, consistent with the scaled f
+  p.wcpg.substeps = 5;                         // enough at a 1 kHz tick
+  p.gains = GainPolicy::RcfDefaults(p.wcpg.d, n_bases);
+  for (int g = 0; g < kNumJointGroups; ++g) {
+    std::vector<double> kp = p.gains.kp[g].weights(), kd = p.gains.kd[g].weights();
+    for (double& w : kp) w *= s.stiffness;
+    for (double& w : kd) w *= s.damping;
+    p.gains.kp[g].set_weights(kp);
+    p.gains.kd[g].set_weights(kd);
+  }
+  p.gains.kp_roll *= s.trunk;
+  p.gains.kd_roll *= s.trunk * std::sqrt(s.length);
+  p.gains.kp_pitch *= s.trunk;
+  p.gains.kd_pitch *= s.trunk * std::sqrt(s.length);
+  return p;
+}
+
+}  // namespace gaitlab

@@ -1,0 +1,59 @@
+// One trot run: a plant, a controller and the figures the paper's cost is made of.
+// A run is a pure function of (model, parameters, policy, options incl. seed): no global state.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gait/trot_controller.h"
+#include "plant/plant.h"
+
+namespace gaitlab {
+
+struct TrotRunOptions {
+  double duration = 10.0;        ///< s
+  double settle_time = 2.0;      ///< s, figures (speed, CoT, variances) are taken after this
+  uint64_t seed = 0;             ///< 0: exact start; else a small random joint perturbation
+  double push_time = -1;         ///< s, start of a trunk push (< 0: none)
+  SimTK::Vec3 push_force{0};     ///< N, in G
+  double push_duration = 0;      ///< s
+  std::string csv_path;          ///< trajectory CSV (empty: none)
+};
+
+/// Figures of one run; names follow the `gaitlab simulate` JSON keys.
+struct TrotSummary {
+  double commanded_speed = 0;
+  double mean_speed = 0;         ///< m/s, forward (heading) speed over the steady part
+  double speed_error = 0;        ///< |mean - commanded| / commanded (absolute m/s if commanded 0)
+  double distance = 0;           ///< m, forward, over the steady part
+  double energy = 0;             ///< J, integral of sum |tau qdot| over the steady part
+  double cot = 0;                ///< energy / (m g distance)
+  double pitch_roll_var = 0;     ///< rad^2, var(pitch) + var(roll) over the steady part
+  double max_roll = 0, max_pitch = 0;  ///< rad, whole run
+  std::array<double, 3> max_torque{};  ///< Nm, HAA, HFE, KFE (applied), whole run
+  double torque_sq = 0;          ///< Nm^2 s, integral of sum tau^2 over the steady part
+  double joint_limit_fraction = 0;  ///< max over joints and time of |q - mid| / half range (1 = at a limit)
+  double joint_limit_cost = 0;   ///< integral over the steady part of sum_j exp(-(dist to limit)^2 / (2 s^2)), s = 5% range
+  bool fell = false;
+  double fall_time = -1;         ///< s, -1 if no fall
+  double phase_error_rms = 0;    ///< rad, estimator vs WCPG phase after 3 strides
+  double frequency = 0;          ///< Hz, estimated stride frequency at the end
+  double stance_slip_max = 0;    ///< m, not computed (0) unless measured
+  double sim_time = 0, wall_time = 0, rtf = 0;
+  StepStatus status = StepStatus::kOk;
+  std::string message;
+  double standing_height = 0;    ///< m, base height at the start
+};
+
+/// Called every tick after stepping (for logs); may be empty.
+using TrotObserver = std::function<void(const Plant&, const TrotController&)>;
+
+TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& plant_params, const TrotPolicy& policy,
+                    const TrotParams& trot_params, const TrotRunOptions& options, const TrotObserver& observer = {});
+
+Json SummaryToJson(const TrotSummary& s);
+
+}  // namespace gaitlab
