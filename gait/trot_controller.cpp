@@ -44,6 +44,31 @@ TrotController::TrotController(std::shared_ptr<const RobotModel> model, const Tr
   RequireValid(policy_.wcpg, "wcpg");
   RequireValid(policy_.gains, "gains");
   mass_scale_ = model_->TotalMass() / 84.756;
+  for (int i = 0; i < kNumLegs; ++i) {
+    const LegKinematics& leg = legs_.leg(i);
+    const LegGeometry& geo = leg.Geometry();
+    Eigen::Vector3d p = leg.HomeFoot();
+    const double reach = (p - geo.p_BHfe).norm();
+    if (reach > 0.8 * geo.max_reach) {
+      // Raise the foot straight up (in B) until the HFE-to-foot distance is 75% of the reach.
+      const Eigen::Vector3d d = p - geo.p_BHfe;
+      const double horizontal2 = d.x() * d.x() + d.y() * d.y();
+      const double target = 0.75 * geo.max_reach;
+      if (target * target > horizontal2) p.z() = geo.p_BHfe.z() - std::sqrt(target * target - horizontal2);
+    }
+    origin_[i] = p;
+  }
+}
+
+SimTK::Vector TrotController::StartPosture(const Plant& plant) const {
+  SimTK::Vector q(plant.NumJoints());
+  for (int j = 0; j < plant.NumJoints(); ++j) q[j] = model_->home_pose[j];
+  for (int i = 0; i < kNumLegs; ++i) {
+    Eigen::Vector3d ql;
+    legs_.leg(i).Ik(origin_[i], &ql);
+    legs_.Scatter(i, ql, &q);
+  }
+  return q;
 }
 
 void TrotController::Reset(const Plant& plant) {
@@ -115,7 +140,7 @@ const Vector& TrotController::Compute(const Plant& plant) {
     Eigen::Vector3d a_OF = cmd.a_OF_H;
     const double an = a_OF.norm();
     if (an > params_.max_foot_accel) a_OF *= params_.max_foot_accel / an;
-    const Eigen::Vector3d p_B = leg.HomeFoot() + R_target * cmd.p_OF_H;
+    const Eigen::Vector3d p_B = origin_[i] + R_target * cmd.p_OF_H;
     Eigen::Vector3d ql;
     const IkResult ik = leg.Ik(p_B, &ql);
     diag_.ik_unreachable += !ik.reachable;

@@ -34,7 +34,7 @@ struct TrotParams {
   double speed_ramp = 1.0;         ///< s, WCPG step length and speed ramp from 0 at the start
   double kp_height = 3000.0;       ///< N/m, trunk height stiffness (HyQ; scaled by mass ratio)
   double kd_height = 300.0;        ///< N s/m, trunk height damping
-  double kd_speed = 100.0;         ///< N s/m, forward/lateral velocity damping toward the command
+  double kd_speed = 300.0;         ///< N s/m, forward/lateral velocity damping toward the command
   double kp_yaw = 100.0;           ///< Nm/rad, heading hold
   double kd_yaw = 100.0;           ///< Nm s/rad
   double contact_force = 20.0;     ///< N, normal force above which a foot counts as in stance
@@ -83,6 +83,12 @@ class TrotController {
   const Legs& LegSet() const { return legs_; }
   const TrotPolicy& Policy() const { return policy_; }
   const Wcpg& Cpg() const { return wcpg_; }
+  /// The WCPG origin of each leg (m, in the base frame): the home-pose foot position, lifted
+  /// toward the hip where the home pose stretches the leg beyond 80% of its reach (e.g. ANYmal's
+  /// all-zero pose) so that the HFE-to-foot distance is 75% of the reach.
+  const Eigen::Vector3d& Origin(int leg) const { return origin_[leg]; }
+  /// Joint angles (plant joint order) that put every foot at its origin: the start posture.
+  SimTK::Vector StartPosture(const Plant& plant) const;
 
  private:
   std::shared_ptr<const RobotModel> model_;
@@ -93,6 +99,7 @@ class TrotController {
   Wcpg wcpg_;
   PhaseEstimator estimator_;
   double mass_scale_ = 1;
+  std::array<Eigen::Vector3d, kNumLegs> origin_;
   double t_ = 0, yaw0_ = 0, z0_ = 0, ramp_ = -1;
   SimTK::Vector tau_;
   TrotDiagnostics diag_;

@@ -24,7 +24,9 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
                     const TrotParams& trot_params, const TrotRunOptions& opt, const TrotObserver& observer) {
   Require(std::isfinite(opt.duration) && opt.duration > 0, "duration must be > 0 s");
   Plant plant(model, plant_params);
-  const JointHold hold = StandOnGround(plant, 0.0);
+  TrotController ctrl(model, policy, trot_params);
+  const Vector start = ctrl.StartPosture(plant);
+  const JointHold hold = StandOnGround(plant, 0.0, &start);
   // Let the robot settle on its feet (0.3 s of joint hold) before the trot starts.
   StepResult r;
   for (int k = 0; k < 300 && r.ok(); ++k) r = plant.Step(hold.Torques(plant));
@@ -37,7 +39,6 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
     plant.SetBasePose(X);
   }
   plant.ResetTime();
-  TrotController ctrl(model, policy, trot_params);
   ctrl.Reset(plant);
 
   TrotSummary s;
@@ -92,9 +93,11 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
     const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
     const Vector& ta = plant.AppliedTorques();
     s.max_roll = std::max(s.max_roll, std::abs(rpy.roll));
+    for (int i = 0; i < kNumLegs; ++i)
+      for (int c = 0; c < 3; ++c)
+        s.max_torque[c] = std::max(s.max_torque[c], std::abs(ta[ctrl.LegSet().Joints(i)[c]]));
     s.max_pitch = std::max(s.max_pitch, std::abs(rpy.pitch));
     for (int j = 0; j < plant.NumJoints(); ++j) {
-      s.max_torque[j % 3] = std::max(s.max_torque[j % 3], std::abs(ta[j]));
       if (std::isfinite(half[j])) s.joint_limit_fraction = std::max(s.joint_limit_fraction, std::abs(q[j] - mid[j]) / half[j]);
     }
     if (!steady && plant.Time() >= opt.settle_time) {

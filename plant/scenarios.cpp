@@ -34,9 +34,9 @@ void ScaledHoldGains(const Plant& plant, double* kp, double* kd) {
   *kd = *kp / 40.0;
 }
 
-JointHold StandOnGround(Plant& plant, double clearance) {
+JointHold StandOnGround(Plant& plant, double clearance, const Vector* posture) {
   Vector q(plant.NumJoints());
-  for (int j = 0; j < plant.NumJoints(); ++j) q[j] = plant.Model().home_pose[j];
+  for (int j = 0; j < plant.NumJoints(); ++j) q[j] = posture ? (*posture)[j] : plant.Model().home_pose[j];
   plant.SetJointPositions(q);
   plant.SetJointVelocities(Vector(plant.NumJoints(), 0.0));
   plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(0)));

@@ -25,7 +25,8 @@ void ScaledHoldGains(const Plant& plant, double* kp, double* kd);
 
 /// Puts the plant in its home posture on the ground (lowest sphere touching with `clearance`,
 /// m) and returns a hold with gravity compensation for standing on all feet.
-JointHold StandOnGround(Plant& plant, double clearance = 0.0);
+/// `posture` (plant joint order) replaces the home pose when given.
+JointHold StandOnGround(Plant& plant, double clearance = 0.0, const SimTK::Vector* posture = nullptr);
 
 struct FootLoad {
   std::string link;

@@ -18,8 +18,8 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
   out.foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
   Eigen::VectorXd target(nb);
   for (int r = 0; r < 3; ++r) {
-    target(r) = tau0[r] - W_base[0][r];
-    target(3 + r) = tau0[3 + r] - W_base[1][r];
+    target(r) = tau0[r] + W_base[0][r];
+    target(3 + r) = tau0[3 + r] + W_base[1][r];
   }
   std::vector<SimTK::Matrix> J(feet.size());
   if (!feet.empty()) {

@@ -14,9 +14,10 @@ struct StaticStance {
 };
 
 /// Floating-base inverse dynamics with the base carried by the stance feet: the ground forces f_i
-/// (minimum norm) such that the base's rows of M udot + h - sum J_i^T f_i equal the wrench
-/// `W_base` we want to apply to the base (moment about the base origin, force; both in G;
-/// zero = the base moves exactly with udot), and the joint torques that then follow.
+/// (minimum norm) whose generalized force on the base's rows is sum J_i,b^T f_i =
+/// (M udot + h)_b + W_base, i.e. they move the base with udot and push it in addition with the
+/// wrench `W_base` (moment about the base origin, force; both in G), and the joint torques
+/// that then follow.
 /// This is how the controller's InvDyn term is computed: the trunk's load (and any trunk
 /// stabilisation wrench) is distributed over the stance feet and mapped through the foot
 /// Jacobians, and the legs' own dynamics come from Simbody.

@@ -1,0 +1,454 @@
+// The trot controller in closed loop on the Simbody plant (issue 3 §4): InvDyn against the
+// passive rest scenario, trunk stabilisation from a rolled stance, phase-estimator lock, a 3 s
+// trot at 1 m/s, the policy JSON round trip, bad input and determinism.
+//
+// References are taken from outside the code under test wherever possible: the rest scenario's
+// contact forces come from the simulated compliant ground (not from statics), the total load
+// from the URDF masses, the trunk roll and the joint limits straight from the plant and the
+// URDF, the walked distance from the base position seen by the observer.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "gait/leg_kinematics.h"
+#include "gait/trot_controller.h"
+#include "gait/trot_policy.h"
+#include "gait/trot_sim.h"
+#include "plant/plant.h"
+#include "plant/scenarios.h"
+#include "plant/statics.h"
+
+namespace gaitlab {
+namespace {
+
+using SimTK::Rotation;
+using SimTK::Transform;
+using SimTK::Vec3;
+using SimTK::Vector;
+using ModelPtr = std::shared_ptr<const RobotModel>;
+
+const ModelPtr& Hyq() {
+  static const ModelPtr m = std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/hyq.urdf"));
+  return m;
+}
+const Legs& HyqLegs() {
+  static const Legs legs(*Hyq());
+  return legs;
+}
+
+// Mass from the URDF bodies, not from the plant.
+double UrdfMass(const RobotModel& m) {
+  double s = 0;
+  for (const BodySpec& b : m.bodies) s += b.mass;
+  return s;
+}
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/gaitlab_trot_" + std::to_string(::getpid()) + "_" + name;
+}
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// ------------------------------------------------------------------------------------------
+// 1. InvDyn in a static four-foot stance vs the rest scenario (`gaitlab contact rest`).
+
+TEST(Trot, InvDynInAStaticFourFootStanceReproducesTheFootLoadsOfContactRestWithin2Percent) {
+  const ModelPtr& model = Hyq();
+  const PlantParams pp;  // defaults, as `gaitlab contact rest`
+  const RestResult rest = RunRest(model, pp, 2.0);
+  ASSERT_TRUE(rest.status.ok()) << rest.status.message;
+  ASSERT_TRUE(rest.settled) << "base speed " << rest.base_speed;
+  ASSERT_EQ(rest.feet.size(), model->feet.size());
+
+  // Same posture, built independently: home pose on the ground, every foot in stance.
+  Plant plant(model, pp);
+  StandOnGround(plant, 0.0);
+  const std::vector<bool> all(plant.NumFeet(), true);
+  // The controller's InvDyn term (SolveStanceDynamics, udot = 0, no trunk wrench) and the
+  // static solver must agree exactly: the latter is the former at rest.
+  const StaticStance invdyn = SolveStanceDynamics(plant, Vector(plant.NumMobilities(), 0.0), all);
+  const StaticStance stat = SolveStaticStance(plant, all);
+  EXPECT_LT(invdyn.base_residual, 1e-6);
+
+  const double mg = UrdfMass(*model) * pp.sim.gravity;
+  double sum_fz = 0, sum_rest = 0;
+  Vec3 moment_xy(0);  // sum f_z (p_foot - com) horizontal: zero at equilibrium
+  const Vec3 com = plant.CenterOfMass();
+  for (int f = 0; f < plant.NumFeet(); ++f) {
+    ASSERT_EQ(rest.feet[f].link, model->feet[f].link);
+    const double fz = invdyn.foot_forces[f][2];
+    EXPECT_NEAR(stat.foot_forces[f][2], fz, 1e-9 * mg);
+    const double fr = rest.feet[f].normal_force;
+    std::printf("  [rest] %-12s InvDyn fz = %8.3f N   rest normal = %8.3f N   rel diff = %+.4f%%\n",
+                model->feet[f].link.c_str(), fz, fr, 100 * (fz - fr) / fr);
+    EXPECT_NEAR(fz, fr, 0.02 * fr) << model->feet[f].link;
+    sum_fz += fz;
+    sum_rest += fr;
+    const Vec3 r = plant.FootPosition(f) - com;
+    moment_xy[0] += fz * r[0];
+    moment_xy[1] += fz * r[1];
+  }
+  std::printf("  [rest] m g = %.4f N  sum InvDyn fz = %.4f N  sum rest = %.4f N  COP - COM = (%.2e, %.2e) m\n",
+              mg, sum_fz, sum_rest, moment_xy[0] / sum_fz, moment_xy[1] / sum_fz);
+  EXPECT_NEAR(sum_fz, mg, 1e-6 * mg);
+  EXPECT_NEAR(sum_rest, mg, 0.005 * mg);
+  // The centre of pressure of the InvDyn loads lies under the centre of mass.
+  EXPECT_NEAR(moment_xy[0] / sum_fz, 0, 1e-6);
+  EXPECT_NEAR(moment_xy[1] / sum_fz, 0, 1e-6);
+}
+
+// ------------------------------------------------------------------------------------------
+// 2. Trunk stabilisation from a rolled four-foot stance.
+
+struct RollRun {
+  double roll0 = 0;        // rad, roll when the controller starts
+  double roll_end = 0;     // rad, roll at t = duration
+  double max_late = 0;     // rad, max |roll| over the last 0.3 s
+  double first_below = -1; // s, first time |roll| < 0.02 after which it stays below (-1: never)
+  double max_abs = 0;      // rad, max |roll| over the run
+  bool ok = true;
+};
+
+// HyQ settles 0.3 s under the joint hold; the trunk is then rolled by `roll` about its own x
+// axis with every foot kept where it stood (legs re-solved by IK), and the controller runs.
+RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.0) {
+  const ModelPtr& model = Hyq();
+  const Legs& legs = HyqLegs();
+  const PlantParams pp;
+  Plant plant(model, pp);
+  const JointHold hold = StandOnGround(plant, 0.0);
+  for (int k = 0; k < 300; ++k) EXPECT_TRUE(plant.Step(hold.Torques(plant)).ok());
+  std::array<Vec3, kNumLegs> feet_G;
+  for (int i = 0; i < kNumLegs; ++i) feet_G[i] = plant.FootPosition(legs.Foot(i));
+  const Transform X0 = plant.BasePose();
+  const Transform X1(X0.R() * Rotation(roll, SimTK::XAxis), X0.p());
+  Vector q = plant.JointPositions();
+  for (int i = 0; i < kNumLegs; ++i) {
+    const Vec3 p = ~X1 * feet_G[i];
+    Eigen::Vector3d ql;
+    const IkResult ik = legs.leg(i).Ik(Eigen::Vector3d(p[0], p[1], p[2]), &ql);
+    EXPECT_TRUE(ik.ok()) << LegName(i) << " error " << ik.error;
+    legs.Scatter(i, ql, &q);
+  }
+  plant.SetBasePose(X1);
+  plant.SetJointPositions(q);
+  plant.SetJointVelocities(Vector(plant.NumJoints(), 0.0));
+  plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  for (int i = 0; i < kNumLegs; ++i)
+    EXPECT_LT((plant.FootPosition(legs.Foot(i)) - feet_G[i]).norm(), 1e-9) << LegName(i);
+
+  TrotController ctrl(model, policy, TrotParams{});
+  ctrl.Reset(plant);
+  RollRun out;
+  out.roll0 = plant.BaseRpy().roll;
+  const int ticks = static_cast<int>(std::llround(duration / pp.sim.control_period));
+  for (int k = 0; k < ticks; ++k) {
+    const StepResult r = plant.Step(ctrl.Compute(plant));
+    if (!r.ok()) {
+      out.ok = false;
+      break;
+    }
+    const double a = std::abs(plant.BaseRpy().roll);
+    out.max_abs = std::max(out.max_abs, a);
+    if (a >= 0.02) out.first_below = -1;
+    else if (out.first_below < 0) out.first_below = plant.Time();
+    if (plant.Time() > duration - 0.3 - 1e-9) out.max_late = std::max(out.max_late, a);
+  }
+  out.roll_end = plant.BaseRpy().roll;
+  return out;
+}
+
+void PrintRoll(const char* what, const RollRun& r) {
+  std::printf("  [roll] %-28s roll0 = %.4f  roll(1 s) = %+.5f  max|roll| last 0.3 s = %.5f  below 0.02 from t = %.3f s\n",
+              what, r.roll0, r.roll_end, r.max_late, r.first_below);
+}
+
+// Standing: the WCPG with L = V = 0 and a 0.1 mm step height keeps the feet where they are.
+TrotPolicy StandingPolicy() {
+  TrotPolicy p = DefaultTrotPolicy(*Hyq(), HyqLegs(), 0.0);
+  p.wcpg.H = 1e-4;
+  p.wcpg.L = 0;
+  p.wcpg.V = 0;
+  return p;
+}
+
+TEST(Trot, TrunkStabilisationBringsAnInitialTenthRadianRollBackBelow002RadWithinOneSecondWhileStanding) {
+  const TrotPolicy policy = StandingPolicy();
+  const RollRun on = RollRecovery(policy, 0.1);
+  PrintRoll("standing, RCF trunk gains", on);
+  ASSERT_TRUE(on.ok);
+  EXPECT_NEAR(on.roll0, 0.1, 0.005);
+  EXPECT_LT(std::abs(on.roll_end), 0.02);
+  EXPECT_GE(on.first_below, 0);
+  EXPECT_LE(on.first_below, 1.0);
+
+  // Without the trunk roll PD the joint impedance alone is left to level the trunk.
+  TrotPolicy off = policy;
+  off.gains.kp_roll = off.gains.kd_roll = 0;
+  const RollRun no = RollRecovery(off, 0.1);
+  PrintRoll("standing, kp_roll = kd_roll = 0", no);
+  ASSERT_TRUE(no.ok);
+  EXPECT_GT(no.max_late, 2 * on.max_late);
+}
+
+TEST(Trot, TrunkStabilisationAlsoLevelsAnInitialRollWhileSteppingInPlace) {
+  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 0.0);
+  const RollRun on = RollRecovery(policy, 0.1);
+  PrintRoll("stepping in place, RCF gains", on);
+  TrotPolicy off = policy;
+  off.gains.kp_roll = off.gains.kd_roll = 0;
+  const RollRun no = RollRecovery(off, 0.1);
+  PrintRoll("stepping in place, no roll PD", no);
+  ASSERT_TRUE(on.ok);
+  EXPECT_LT(std::abs(on.roll_end), 0.02);
+  EXPECT_GT(no.max_late, on.max_late);
+}
+
+// ------------------------------------------------------------------------------------------
+// 3. Phase estimator lock in the closed loop.
+
+TEST(Trot, ThePhaseEstimatorLocksWithinThreeStridesInTheClosedLoop) {
+  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  TrotRunOptions opt;
+  opt.duration = 4.0;
+  const double t_lock = 3.0 / policy.wcpg.f;
+  double sum_abs = 0, sum_sq = 0, max_abs = 0, max_first = 0;
+  int n = 0;
+  const TrotSummary s = RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt,
+                                [&](const Plant& plant, const TrotController& ctrl) {
+                                  const double e = std::abs(ctrl.Diagnostics().phase_error);
+                                  if (plant.Time() > t_lock) {
+                                    sum_abs += e;
+                                    sum_sq += e * e;
+                                    max_abs = std::max(max_abs, e);
+                                    ++n;
+                                  } else {
+                                    max_first = std::max(max_first, e);
+                                  }
+                                });
+  ASSERT_FALSE(s.fell);
+  ASSERT_GT(n, 0);
+  const double mean = sum_abs / n, rms = std::sqrt(sum_sq / n);
+  std::printf("  [phase] f = %.3f Hz, lock window t > %.3f s: mean |e| = %.4f rad, rms = %.4f (summary %.4f), max = %.4f; "
+              "max before = %.4f; estimated f = %.4f Hz\n",
+              policy.wcpg.f, t_lock, mean, rms, s.phase_error_rms, max_abs, max_first, s.frequency);
+  EXPECT_LT(mean, 0.1);
+  EXPECT_NEAR(s.phase_error_rms, rms, 1e-9);
+  EXPECT_NEAR(s.frequency, policy.wcpg.f, 0.05 * policy.wcpg.f);
+}
+
+// ------------------------------------------------------------------------------------------
+// 4. A 3 s trot at 1 m/s.
+
+TEST(Trot, AThreeSecondTrotAtOneMetrePerSecondDoesNotFallMovesForwardAndStaysWithinLimits) {
+  const ModelPtr& model = Hyq();
+  const TrotPolicy policy = DefaultTrotPolicy(*model, HyqLegs(), 1.0);
+  TrotRunOptions opt;
+  opt.duration = 3.0;
+  double max_roll = 0, max_pitch = 0, max_lim = 0, max_tau = 0, x2 = 0, x3 = 0;
+  long sat = 0, ticks = 0;
+  const TrotSummary s = RunTrot(model, PlantParams{}, policy, TrotParams{}, opt,
+                                [&](const Plant& plant, const TrotController&) {
+                                  const Rpy r = plant.BaseRpy();
+                                  max_roll = std::max(max_roll, std::abs(r.roll));
+                                  max_pitch = std::max(max_pitch, std::abs(r.pitch));
+                                  const Vector q = plant.JointPositions();
+                                  for (int j = 0; j < plant.NumJoints(); ++j) {
+                                    const BodySpec& b = plant.JointSpec(j);
+                                    max_lim = std::max(max_lim, std::abs(2 * q[j] - b.lower - b.upper) / (b.upper - b.lower));
+                                    const double t = std::abs(plant.AppliedTorques()[j]);
+                                    max_tau = std::max(max_tau, t);
+                                    sat += t >= b.effort - 1e-9;
+                                  }
+                                  ++ticks;
+                                  const double x = plant.BasePose().p()[0];
+                                  if (std::abs(plant.Time() - 2.0) < 1e-7) x2 = x;
+                                  x3 = x;
+                                });
+  const double v_obs = x3 - x2;  // over [2, 3] s
+  std::printf("  [trot] fell = %d  mean_speed = %.4f m/s (observer %.4f)  max roll = %.4f  max pitch = %.4f rad\n"
+              "         joint_limit_fraction = %.4f (observer %.4f)  max torque HAA/HFE/KFE = %.1f/%.1f/%.1f Nm  "
+              "saturated joint-ticks = %.3f%%  rtf = %.1f\n",
+              int(s.fell), s.mean_speed, v_obs, s.max_roll, s.max_pitch, s.joint_limit_fraction, max_lim,
+              s.max_torque[0], s.max_torque[1], s.max_torque[2], 100.0 * sat / (12.0 * ticks), s.rtf);
+  ASSERT_FALSE(s.fell) << "fell at " << s.fall_time << " s: " << s.message;
+  EXPECT_NEAR(s.sim_time, 3.0, 1e-9);
+  EXPECT_GT(s.mean_speed, 0.5);
+  EXPECT_GT(v_obs, 0.5);
+  EXPECT_LT(max_roll, 0.2);
+  EXPECT_LT(max_pitch, 0.2);
+  EXPECT_DOUBLE_EQ(s.max_roll, max_roll);
+  EXPECT_DOUBLE_EQ(s.max_pitch, max_pitch);
+  EXPECT_LE(max_lim, 1.0);
+  EXPECT_LE(s.joint_limit_fraction, 1.0);
+  for (int g = 0; g < 3; ++g) EXPECT_LE(s.max_torque[g], 150.0) << JointGroupName(g);
+  EXPECT_LE(max_tau, 150.0);
+}
+
+// ------------------------------------------------------------------------------------------
+// 5. Policy JSON round trip.
+
+TEST(Trot, APolicyJsonRoundTripGivesABitIdenticalRunSummary) {
+  const ModelPtr& model = Hyq();
+  // A policy whose numbers do not print short: every weight and WCPG value nudged off round.
+  TrotPolicy p = DefaultTrotPolicy(*model, HyqLegs(), 1.0);
+  p.wcpg.H *= 1 + 1.0 / 3e3;
+  p.wcpg.f *= 1 - 1.0 / 7e3;
+  p.wcpg.L = p.wcpg.V * p.wcpg.d / p.wcpg.f;
+  for (int g = 0; g < kNumJointGroups; ++g) {
+    std::vector<double> kp = p.gains.kp[g].weights(), kd = p.gains.kd[g].weights();
+    for (size_t i = 0; i < kp.size(); ++i) {
+      kp[i] *= 1 + std::sin(1.0 + i + g) / 97;
+      kd[i] *= 1 + std::cos(2.0 + i + g) / 89;
+    }
+    p.gains.kp[g].set_weights(kp);
+    p.gains.kd[g].set_weights(kd);
+  }
+  p.gains.kp_roll *= M_PI / 3;
+  p.gains.kd_pitch *= std::sqrt(1.1);
+
+  const std::string path = TempPath("policy.json");
+  p.Save(path);
+  // Loaded over different defaults: every value must come from the file.
+  const TrotPolicy q = TrotPolicy::Load(path, DefaultTrotPolicy(*model, HyqLegs(), 0.5, 10));
+  EXPECT_EQ(q.ToJsonValue(), p.ToJsonValue());
+  EXPECT_EQ(q.gains.Flatten(), p.gains.Flatten());
+  EXPECT_TRUE(SameBits(q.wcpg.H, p.wcpg.H) && SameBits(q.wcpg.f, p.wcpg.f) && SameBits(q.wcpg.L, p.wcpg.L));
+  std::remove(path.c_str());
+
+  TrotRunOptions opt;
+  opt.duration = 1.0;
+  opt.settle_time = 0.5;
+  const TrotSummary a = RunTrot(model, PlantParams{}, p, TrotParams{}, opt);
+  const TrotSummary b = RunTrot(model, PlantParams{}, q, TrotParams{}, opt);
+  // The comparison sees a change of one part in 1e9 of H: it is not trivially equal.
+  TrotPolicy r = p;
+  r.wcpg.H *= 1 + 1e-9;
+  const TrotSummary c = RunTrot(model, PlantParams{}, r, TrotParams{}, opt);
+  std::printf("  [json] mean_speed original = %.17g  loaded = %.17g  H*(1+1e-9) = %.17g\n", a.mean_speed,
+              b.mean_speed, c.mean_speed);
+  ASSERT_FALSE(a.fell);
+  EXPECT_GT(std::abs(a.mean_speed), 0.05);
+  EXPECT_TRUE(SameBits(a.mean_speed, b.mean_speed));
+  EXPECT_TRUE(SameBits(a.energy, b.energy));
+  EXPECT_FALSE(SameBits(a.mean_speed, c.mean_speed));
+}
+
+// ------------------------------------------------------------------------------------------
+// 6. Bad input.
+
+std::string LoadError(const std::string& name, const std::string& text) {
+  const std::string path = TempPath(name);
+  WriteText(path, text);
+  std::string what;
+  try {
+    TrotPolicy::Load(path, TrotPolicy{});
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  std::remove(path.c_str());
+  std::printf("  [bad] %s -> %s\n", name.c_str(), what.c_str());
+  EXPECT_NE(what.find(path), std::string::npos) << "error does not name the file: " << what;
+  return what;
+}
+
+TEST(Trot, LoadingAPolicyWithAnUnknownKeyOrABadStepHeightIsAnErrorNamingTheField) {
+  EXPECT_NE(LoadError("top.json", R"({"wcpg": {"H": 0.1}, "gainz": {}})").find("'gainz'"), std::string::npos);
+  EXPECT_NE(LoadError("wkey.json", R"({"wcpg": {"Hh": 0.1}})").find("wcpg.Hh"), std::string::npos);
+  EXPECT_NE(LoadError("gkey.json", R"({"gains": {"kp_roll": 1, "kp_knee": 2}})").find("gains.kp_knee"),
+            std::string::npos);
+  const std::string neg = LoadError("neg.json", R"({"wcpg": {"H": -0.05}})");
+  EXPECT_NE(neg.find("'wcpg'"), std::string::npos) << neg;
+  EXPECT_NE(neg.find("H must be > 0"), std::string::npos) << neg;
+  const std::string zero = LoadError("zero.json", R"({"wcpg": {"H": 0}})");
+  EXPECT_NE(zero.find("H must be > 0"), std::string::npos) << zero;
+  // JSON has no NaN: a NaN saved by a policy is written as null, which must not load.
+  TrotPolicy nan_policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  nan_policy.wcpg.H = std::nan("");
+  const std::string path = TempPath("nan_saved.json");
+  nan_policy.Save(path);
+  std::string what;
+  try {
+    TrotPolicy::Load(path, TrotPolicy{});
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  std::remove(path.c_str());
+  std::printf("  [bad] saved NaN H -> %s\n", what.c_str());
+  EXPECT_NE(what.find("wcpg.H"), std::string::npos) << what;
+  // A NaN in a JSON value built in code, and an overflowing literal, name the field as well.
+  Json j = {{"wcpg", {{"H", std::nan("")}}}};
+  TrotPolicy t;
+  try {
+    t.FromJsonValue(j, "in-memory");
+    ADD_FAILURE() << "NaN H accepted";
+  } catch (const Error& e) {
+    std::printf("  [bad] in-memory NaN H -> %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("wcpg.H"), std::string::npos) << e.what();
+  }
+  const std::string inf = LoadError("inf.json", R"({"wcpg": {"H": 1e999}})");
+  EXPECT_NE(inf.find("wcpg.H"), std::string::npos) << inf;
+  // A bare NaN literal is not JSON: an error naming the file.
+  LoadError("nan_literal.json", R"({"wcpg": {"H": NaN}})");
+}
+
+TEST(Trot, RunTrotWithANonPositiveDurationThrowsAGaitlabError) {
+  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  for (double d : {0.0, -1.0, std::nan("")}) {
+    TrotRunOptions opt;
+    opt.duration = d;
+    EXPECT_THROW(RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt), Error) << "duration " << d;
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// 7. Determinism.
+
+void ExpectSameSummary(const TrotSummary& a, const TrotSummary& b) {
+  const double fa[] = {a.commanded_speed, a.mean_speed, a.speed_error, a.distance, a.energy, a.cot,
+                       a.pitch_roll_var, a.max_roll, a.max_pitch, a.max_torque[0], a.max_torque[1],
+                       a.max_torque[2], a.torque_sq, a.joint_limit_fraction, a.joint_limit_cost, a.fall_time,
+                       a.phase_error_rms, a.frequency, a.stance_slip_max, a.sim_time, a.standing_height};
+  const double fb[] = {b.commanded_speed, b.mean_speed, b.speed_error, b.distance, b.energy, b.cot,
+                       b.pitch_roll_var, b.max_roll, b.max_pitch, b.max_torque[0], b.max_torque[1],
+                       b.max_torque[2], b.torque_sq, b.joint_limit_fraction, b.joint_limit_cost, b.fall_time,
+                       b.phase_error_rms, b.frequency, b.stance_slip_max, b.sim_time, b.standing_height};
+  for (size_t i = 0; i < sizeof fa / sizeof fa[0]; ++i)
+    EXPECT_TRUE(SameBits(fa[i], fb[i])) << "field " << i << ": " << fa[i] << " vs " << fb[i];
+  EXPECT_EQ(a.fell, b.fell);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.message, b.message);
+}
+
+TEST(Trot, TwoRunsWithTheSameInputsGiveBitIdenticalSummaries) {
+  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  TrotRunOptions opt;
+  opt.duration = 1.5;
+  opt.settle_time = 0.5;
+  opt.seed = 5;
+  const TrotSummary a = RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt);
+  const TrotSummary b = RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt);
+  ExpectSameSummary(a, b);
+  // The seed reaches the run: another seed changes the figures.
+  opt.seed = 6;
+  const TrotSummary c = RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt);
+  std::printf("  [det] seed 5: mean_speed = %.17g (twice), energy = %.17g;  seed 6: mean_speed = %.17g\n",
+              a.mean_speed, a.energy, c.mean_speed);
+  EXPECT_FALSE(SameBits(a.mean_speed, c.mean_speed) && SameBits(a.energy, c.energy));
+}
+
+}  // namespace
+}  // namespace gaitlab
