@@ -43,7 +43,7 @@ PlantParams RobotArgs::LoadParams(ConfigSet* extra) const {
   ConfigSet* set = extra ? extra : &local;
   Bind(set, &p);
   if (!config.empty()) set->LoadFile(config);
-  for (const auto& s : sets) set->ApplySet(s);
+  set->ApplySets(sets);
   return p;
 }
 

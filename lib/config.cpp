@@ -129,6 +129,27 @@ void ConfigSet::ApplySet(const std::string& assignment) {
   e->second.override_field(assignment.substr(dot + 1, eq - dot - 1), assignment.substr(eq + 1));
 }
 
+void ConfigSet::ApplySets(const std::vector<std::string>& assignments) {
+  std::map<std::string, std::function<void()>> restore;
+  try {
+    for (const auto& a : assignments) {
+      const auto eq = a.find('=');
+      const auto dot = a.find('.');
+      Require(eq != std::string::npos && dot != std::string::npos && dot < eq,
+              "--set expects group.field=value, got '" + a + "'");
+      const std::string group = a.substr(0, dot);
+      auto e = entries_.find(group);
+      Require(e != entries_.end(), "--set: unknown parameter group '" + group + "'");
+      if (!restore.count(group)) restore[group] = e->second.snapshot();
+      e->second.override_unchecked(a.substr(dot + 1, eq - dot - 1), a.substr(eq + 1));
+    }
+    for (const auto& [group, r] : restore) entries_.at(group).validate();
+  } catch (...) {
+    for (auto& [group, r] : restore) r();
+    throw;
+  }
+}
+
 Json ConfigSet::ToJson() const {
   Json out = Json::object();
   for (const auto& [name, e] : entries_) out[name] = e.to_json();

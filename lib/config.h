@@ -14,6 +14,8 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -171,6 +173,16 @@ void ApplyOverride(const std::string& group, const std::string& field, const std
   *target = copy;
 }
 
+/// Sets one field from text without validating the struct (for batches of overrides whose
+/// fields constrain each other, e.g. dynamic <= static friction: validate after the batch).
+template <class Params>
+void ApplyOverrideUnchecked(const std::string& group, const std::string& field, const std::string& text,
+                            Params* p) {
+  config_detail::OverrideVisitor v{field, text, group + "." + field};
+  p->VisitFields(v);
+  Require(v.found, "unknown parameter " + group + "." + field);
+}
+
 /// One "group.field = default — doc" line per field, for --help texts and docs.
 template <class Params>
 std::vector<std::string> DescribeFields(const std::string& group, const Params& p) {
@@ -194,6 +206,14 @@ class ConfigSet {
     e.override_field = [group, p](const std::string& f, const std::string& t) {
       ApplyOverride(group, f, t, p);
     };
+    e.override_unchecked = [group, p](const std::string& f, const std::string& t) {
+      ApplyOverrideUnchecked(group, f, t, p);
+    };
+    e.validate = [group, p]() { RequireValid(*p, "invalid parameters in group '" + group + "'"); };
+    e.snapshot = [p]() {
+      auto saved = std::make_shared<Params>(*p);
+      return std::function<void()>([p, saved]() { *p = *saved; });
+    };
     e.describe = [group, p]() { return DescribeFields(group, *p); };
     entries_[group] = std::move(e);
   }
@@ -202,8 +222,11 @@ class ConfigSet {
   void LoadFile(const std::string& path);
   /// Loads an already-parsed object of groups.
   void Load(const Json& j, const std::string& source);
-  /// Applies "group.field=value".
+  /// Applies "group.field=value" and validates the group.
   void ApplySet(const std::string& assignment);
+  /// Applies several assignments, then validates each group they touched (so that fields that
+  /// constrain each other can be set together); on error no group is changed.
+  void ApplySets(const std::vector<std::string>& assignments);
   Json ToJson() const;
   std::vector<std::string> Describe() const;
 
@@ -211,7 +234,9 @@ class ConfigSet {
   struct Entry {
     std::function<void(const Json&)> from_json;
     std::function<Json()> to_json;
-    std::function<void(const std::string&, const std::string&)> override_field;
+    std::function<void(const std::string&, const std::string&)> override_field, override_unchecked;
+    std::function<void()> validate;
+    std::function<std::function<void()>()> snapshot;  ///< returns a function restoring the group
     std::function<std::vector<std::string>()> describe;
   };
   std::map<std::string, Entry> entries_;

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -129,7 +130,9 @@ RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.
   const Legs& legs = HyqLegs();
   const PlantParams pp;
   Plant plant(model, pp);
-  const JointHold hold = StandOnGround(plant, 0.0);
+  TrotController ctrl(model, policy, TrotParams{});
+  const Vector start = ctrl.StartPosture(plant);
+  const JointHold hold = StandOnGround(plant, 0.0, &start);
   for (int k = 0; k < 300; ++k) EXPECT_TRUE(plant.Step(hold.Torques(plant)).ok());
   std::array<Vec3, kNumLegs> feet_G;
   for (int i = 0; i < kNumLegs; ++i) feet_G[i] = plant.FootPosition(legs.Foot(i));
@@ -150,7 +153,6 @@ RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.
   for (int i = 0; i < kNumLegs; ++i)
     EXPECT_LT((plant.FootPosition(legs.Foot(i)) - feet_G[i]).norm(), 1e-9) << LegName(i);
 
-  TrotController ctrl(model, policy, TrotParams{});
   ctrl.Reset(plant);
   RollRun out;
   out.roll0 = plant.BaseRpy().roll;
@@ -162,6 +164,7 @@ RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.
       break;
     }
     const double a = std::abs(plant.BaseRpy().roll);
+    if (std::getenv("TT_TRACE") && (k + 1) % 50 == 0) std::printf("    t=%.2f roll=%+.5f pitch=%+.5f z=%.4f\n", plant.Time(), plant.BaseRpy().roll, plant.BaseRpy().pitch, plant.BasePose().p()[2]);
     out.max_abs = std::max(out.max_abs, a);
     if (a >= 0.02) out.first_below = -1;
     else if (out.first_below < 0) out.first_below = plant.Time();
@@ -450,5 +453,52 @@ TEST(Trot, TwoRunsWithTheSameInputsGiveBitIdenticalSummaries) {
   EXPECT_FALSE(SameBits(a.mean_speed, c.mean_speed) && SameBits(a.energy, c.energy));
 }
 
+}  // namespace
+}  // namespace gaitlab
+
+namespace gaitlab {
+namespace {
+TEST(TrotExplore, Roll) {
+  if (!std::getenv("TT_EXPLORE")) GTEST_SKIP();
+  auto scaled = [](TrotPolicy p, double kj, double kt) {
+    for (int g = 0; g < kNumJointGroups; ++g) {
+      std::vector<double> kp = p.gains.kp[g].weights(), kd = p.gains.kd[g].weights();
+      for (double& w : kp) w *= kj;
+      for (double& w : kd) w *= kj;
+      p.gains.kp[g].set_weights(kp);
+      p.gains.kd[g].set_weights(kd);
+    }
+    p.gains.kp_roll *= kt; p.gains.kd_roll *= kt;
+    return p;
+  };
+  for (double kj : {1.0, 0.2}) for (double kt : {1.0, 0.0, 2.0}) {
+    std::printf("== joint x%.1f trunk x%.1f\n", kj, kt);
+    PrintRoll("", RollRecovery(scaled(StandingPolicy(), kj, kt), 0.1, 1.5));
+  }
+}
+TEST(TrotExplore, Dump) {
+  if (!std::getenv("TT_EXPLORE")) GTEST_SKIP();
+  const RobotScale sc = ScaleFromHyq(*Hyq(), HyqLegs());
+  std::printf("scale length %.4f freq %.4f stiff %.4f damp %.4f trunk %.4f\n", sc.length, sc.frequency, sc.stiffness, sc.damping, sc.trunk);
+  for (int i = 0; i < 4; ++i) {
+    const auto& g = HyqLegs().leg(i).Geometry();
+    std::printf("leg %d home foot %.4f %.4f %.4f hfe z %.4f\n", i, HyqLegs().HomeFoot(i).x(), HyqLegs().HomeFoot(i).y(), HyqLegs().HomeFoot(i).z(), g.p_BHfe.z());
+  }
+  // phase trace
+  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  TrotRunOptions opt;
+  opt.duration = 8.0;
+  const double T = 1 / policy.wcpg.f;
+  std::vector<double> sa(40, 0), ss(40, 0), mx(40, 0); std::vector<int> n(40, 0);
+  bool prev = true;
+  RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt, [&](const Plant& plant, const TrotController& ctrl) {
+    const auto& d = ctrl.Diagnostics();
+    int k = int(plant.Time() / T);
+    if (k < 40) { sa[k] += std::abs(d.phase_error); ss[k] += d.phase_error; mx[k] = std::max(mx[k], std::abs(d.phase_error)); ++n[k]; }
+    if (d.contact[0] && !prev) std::printf("  LF td t=%.3f wcpg phase %.3f est gain phase %.3f stance_cmd %d f %.3f\n", plant.Time(), d.wcpg_phase[0], d.gain_phase[0], int(d.stance_cmd[0]), d.frequency);
+    prev = d.contact[0];
+  });
+  for (int k = 0; k < 40 && n[k]; ++k) std::printf("stride %d: mean|e| %.4f mean e %+.4f max %.4f\n", k, sa[k]/n[k], ss[k]/n[k], mx[k]);
+}
 }  // namespace
 }  // namespace gaitlab
