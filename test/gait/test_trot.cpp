@@ -115,16 +115,16 @@ TEST(Trot, InvDynInAStaticFourFootStanceReproducesTheFootLoadsOfContactRestWithi
 // 2. Trunk stabilisation from a rolled four-foot stance.
 
 struct RollRun {
-  double roll0 = 0;        // rad, roll when the controller starts
-  double roll_end = 0;     // rad, roll at t = duration
-  double max_late = 0;     // rad, max |roll| over the last 0.3 s
-  double first_below = -1; // s, first time |roll| < 0.02 after which it stays below (-1: never)
-  double max_abs = 0;      // rad, max |roll| over the run
+  double roll0 = 0;         // rad, roll when the controller starts
+  double roll_end = 0;      // rad, roll at t = duration
+  double max_late = 0;      // rad, max |roll| over the last 0.3 s
+  double first_below = -1;  // s, from when on |roll| stays below 0.02 rad (-1: not by the end)
   bool ok = true;
 };
 
-// HyQ settles 0.3 s under the joint hold; the trunk is then rolled by `roll` about its own x
-// axis with every foot kept where it stood (legs re-solved by IK), and the controller runs.
+// HyQ stands in the controller's start posture and settles 0.3 s under the joint hold; the
+// trunk is then rolled by `roll` about its own x axis with every foot kept where it stood (the
+// legs re-solved by IK, all four feet still loaded), and the controller runs from t = 0.
 RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.0) {
   const ModelPtr& model = Hyq();
   const Legs& legs = HyqLegs();
@@ -150,6 +150,7 @@ RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.
   plant.SetJointPositions(q);
   plant.SetJointVelocities(Vector(plant.NumJoints(), 0.0));
   plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  plant.ResetTime();
   for (int i = 0; i < kNumLegs; ++i)
     EXPECT_LT((plant.FootPosition(legs.Foot(i)) - feet_G[i]).norm(), 1e-9) << LegName(i);
 
@@ -158,24 +159,21 @@ RollRun RollRecovery(const TrotPolicy& policy, double roll, double duration = 1.
   out.roll0 = plant.BaseRpy().roll;
   const int ticks = static_cast<int>(std::llround(duration / pp.sim.control_period));
   for (int k = 0; k < ticks; ++k) {
-    const StepResult r = plant.Step(ctrl.Compute(plant));
-    if (!r.ok()) {
+    if (!plant.Step(ctrl.Compute(plant)).ok()) {
       out.ok = false;
       break;
     }
     const double a = std::abs(plant.BaseRpy().roll);
-    if (std::getenv("TT_TRACE") && (k + 1) % 50 == 0) std::printf("    t=%.2f roll=%+.5f pitch=%+.5f z=%.4f\n", plant.Time(), plant.BaseRpy().roll, plant.BaseRpy().pitch, plant.BasePose().p()[2]);
-    out.max_abs = std::max(out.max_abs, a);
     if (a >= 0.02) out.first_below = -1;
     else if (out.first_below < 0) out.first_below = plant.Time();
-    if (plant.Time() > duration - 0.3 - 1e-9) out.max_late = std::max(out.max_late, a);
+    if (k >= ticks - 300) out.max_late = std::max(out.max_late, a);
   }
   out.roll_end = plant.BaseRpy().roll;
   return out;
 }
 
 void PrintRoll(const char* what, const RollRun& r) {
-  std::printf("  [roll] %-28s roll0 = %.4f  roll(1 s) = %+.5f  max|roll| last 0.3 s = %.5f  below 0.02 from t = %.3f s\n",
+  std::printf("  [roll] %-34s roll0 = %.4f  roll(1 s) = %+.5f  max|roll| over 0.7-1 s = %.5f  below 0.02 from t = %.3f s\n",
               what, r.roll0, r.roll_end, r.max_late, r.first_below);
 }
 
@@ -187,37 +185,64 @@ TrotPolicy StandingPolicy() {
   p.wcpg.V = 0;
   return p;
 }
+TrotPolicy WithoutRollPd(TrotPolicy p) {
+  p.gains.kp_roll = p.gains.kd_roll = 0;
+  return p;
+}
+// Every joint stiffness and damping weight times `factor`.
+TrotPolicy JointGainsTimes(TrotPolicy p, double factor) {
+  for (int g = 0; g < kNumJointGroups; ++g) {
+    std::vector<double> kp = p.gains.kp[g].weights(), kd = p.gains.kd[g].weights();
+    for (double& w : kp) w *= factor;
+    for (double& w : kd) w *= factor;
+    p.gains.kp[g].set_weights(kp);
+    p.gains.kd[g].set_weights(kd);
+  }
+  return p;
+}
 
 TEST(Trot, TrunkStabilisationBringsAnInitialTenthRadianRollBackBelow002RadWithinOneSecondWhileStanding) {
-  const TrotPolicy policy = StandingPolicy();
-  const RollRun on = RollRecovery(policy, 0.1);
-  PrintRoll("standing, RCF trunk gains", on);
+  const RollRun on = RollRecovery(StandingPolicy(), 0.1);
+  PrintRoll("standing, default policy", on);
   ASSERT_TRUE(on.ok);
   EXPECT_NEAR(on.roll0, 0.1, 0.005);
   EXPECT_LT(std::abs(on.roll_end), 0.02);
   EXPECT_GE(on.first_below, 0);
   EXPECT_LE(on.first_below, 1.0);
-
-  // Without the trunk roll PD the joint impedance alone is left to level the trunk.
-  TrotPolicy off = policy;
-  off.gains.kp_roll = off.gains.kd_roll = 0;
-  const RollRun no = RollRecovery(off, 0.1);
-  PrintRoll("standing, kp_roll = kd_roll = 0", no);
-  ASSERT_TRUE(no.ok);
-  EXPECT_GT(no.max_late, 2 * on.max_late);
+  EXPECT_LT(on.max_late, 0.02);
+  // For the record: at the default joint impedance the legs alone level the trunk as well.
+  PrintRoll("standing, kp_roll = kd_roll = 0", RollRecovery(WithoutRollPd(StandingPolicy()), 0.1));
 }
 
-TEST(Trot, TrunkStabilisationAlsoLevelsAnInitialRollWhileSteppingInPlace) {
+// With the joint impedance softened (x0.2) the legs alone level the trunk only slowly and with
+// overshoot; the roll PD must then do the work: removing it leaves the recovery clearly worse.
+// (A wrench applied with the wrong sign makes the PD-on run the worse one.)
+TEST(Trot, TheTrunkRollPdIsWhatLevelsTheTrunkWhenTheJointImpedanceIsSoft) {
+  const TrotPolicy soft = JointGainsTimes(StandingPolicy(), 0.2);
+  const RollRun on = RollRecovery(soft, 0.1);
+  const RollRun no = RollRecovery(WithoutRollPd(soft), 0.1);
+  PrintRoll("standing, joints x0.2", on);
+  PrintRoll("standing, joints x0.2, no roll PD", no);
+  ASSERT_TRUE(on.ok && no.ok);
+  EXPECT_LT(std::abs(on.roll_end), 0.02);
+  EXPECT_GE(on.first_below, 0);
+  EXPECT_LE(on.first_below, 1.0);
+  EXPECT_GT(no.max_late, 3 * on.max_late);
+  EXPECT_TRUE(no.first_below < 0 || no.first_below > on.first_below + 0.1)
+      << "without the PD below 0.02 from " << no.first_below << " s, with it from " << on.first_below << " s";
+}
+
+TEST(Trot, TrunkStabilisationLevelsAnInitialTenthRadianRollWhileSteppingInPlace) {
   const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 0.0);
   const RollRun on = RollRecovery(policy, 0.1);
-  PrintRoll("stepping in place, RCF gains", on);
-  TrotPolicy off = policy;
-  off.gains.kp_roll = off.gains.kd_roll = 0;
-  const RollRun no = RollRecovery(off, 0.1);
+  const RollRun no = RollRecovery(WithoutRollPd(policy), 0.1);
+  PrintRoll("stepping in place, default policy", on);
   PrintRoll("stepping in place, no roll PD", no);
-  ASSERT_TRUE(on.ok);
+  ASSERT_TRUE(on.ok && no.ok);
   EXPECT_LT(std::abs(on.roll_end), 0.02);
-  EXPECT_GT(no.max_late, on.max_late);
+  EXPECT_GE(on.first_below, 0);
+  EXPECT_LE(on.first_below, 1.0);
+  EXPECT_GT(no.max_late, 2 * on.max_late);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -353,12 +378,18 @@ TEST(Trot, APolicyJsonRoundTripGivesABitIdenticalRunSummary) {
 // ------------------------------------------------------------------------------------------
 // 6. Bad input.
 
+std::string LoadErrorOf(const std::string& path, const std::string& name);
 std::string LoadError(const std::string& name, const std::string& text) {
   const std::string path = TempPath(name);
   WriteText(path, text);
+  return LoadErrorOf(path, name);
+}
+std::string LoadErrorOf(const std::string& path, const std::string& name) {
+  static const TrotPolicy defaults;
   std::string what;
   try {
-    TrotPolicy::Load(path, TrotPolicy{});
+    const TrotPolicy p = TrotPolicy::Load(path, defaults);
+    ADD_FAILURE() << name << " loaded, H = " << p.wcpg.H;
   } catch (const Error& e) {
     what = e.what();
   }
@@ -383,16 +414,9 @@ TEST(Trot, LoadingAPolicyWithAnUnknownKeyOrABadStepHeightIsAnErrorNamingTheField
   nan_policy.wcpg.H = std::nan("");
   const std::string path = TempPath("nan_saved.json");
   nan_policy.Save(path);
-  std::string what;
-  try {
-    TrotPolicy::Load(path, TrotPolicy{});
-  } catch (const Error& e) {
-    what = e.what();
-  }
-  std::remove(path.c_str());
-  std::printf("  [bad] saved NaN H -> %s\n", what.c_str());
-  EXPECT_NE(what.find("wcpg.H"), std::string::npos) << what;
-  // A NaN in a JSON value built in code, and an overflowing literal, name the field as well.
+  const std::string saved = LoadErrorOf(path, "saved NaN H");
+  EXPECT_NE(saved.find("wcpg.H"), std::string::npos) << saved;
+  // A NaN in a JSON value built in code names the field as well.
   Json j = {{"wcpg", {{"H", std::nan("")}}}};
   TrotPolicy t;
   try {
@@ -402,10 +426,9 @@ TEST(Trot, LoadingAPolicyWithAnUnknownKeyOrABadStepHeightIsAnErrorNamingTheField
     std::printf("  [bad] in-memory NaN H -> %s\n", e.what());
     EXPECT_NE(std::string(e.what()).find("wcpg.H"), std::string::npos) << e.what();
   }
-  const std::string inf = LoadError("inf.json", R"({"wcpg": {"H": 1e999}})");
-  EXPECT_NE(inf.find("wcpg.H"), std::string::npos) << inf;
-  // A bare NaN literal is not JSON: an error naming the file.
+  // Not JSON numbers (a bare NaN, an overflowing literal): parse errors naming the file.
   LoadError("nan_literal.json", R"({"wcpg": {"H": NaN}})");
+  LoadError("overflow.json", R"({"wcpg": {"H": 1e999}})");
 }
 
 TEST(Trot, RunTrotWithANonPositiveDurationThrowsAGaitlabError) {
@@ -458,47 +481,39 @@ TEST(Trot, TwoRunsWithTheSameInputsGiveBitIdenticalSummaries) {
 
 namespace gaitlab {
 namespace {
-TEST(TrotExplore, Roll) {
-  if (!std::getenv("TT_EXPLORE")) GTEST_SKIP();
-  auto scaled = [](TrotPolicy p, double kj, double kt) {
-    for (int g = 0; g < kNumJointGroups; ++g) {
-      std::vector<double> kp = p.gains.kp[g].weights(), kd = p.gains.kd[g].weights();
-      for (double& w : kp) w *= kj;
-      for (double& w : kd) w *= kj;
-      p.gains.kp[g].set_weights(kp);
-      p.gains.kd[g].set_weights(kd);
-    }
-    p.gains.kp_roll *= kt; p.gains.kd_roll *= kt;
-    return p;
-  };
-  for (double kj : {1.0, 0.2}) for (double kt : {1.0, 0.0, 2.0}) {
-    std::printf("== joint x%.1f trunk x%.1f\n", kj, kt);
-    PrintRoll("", RollRecovery(scaled(StandingPolicy(), kj, kt), 0.1, 1.5));
-  }
+
+// ------------------------------------------------------------------------------------------
+// The scaling contract the tests above rely on (gait/trot_policy.h): "For HyQ every factor is
+// 1", i.e. the default HyQ policy is the RCF profile itself (H 0.12 m, f 1.9 Hz at 1 m/s).
+
+TEST(Trot, TheDefaultPolicyForHyqIsTheUnscaledRcfProfile) {
+  const RobotScale s = ScaleFromHyq(*Hyq(), HyqLegs());
+  std::printf("  [scale] HyQ: length %.4f frequency %.4f stiffness %.4f damping %.4f trunk %.4f\n", s.length,
+              s.frequency, s.stiffness, s.damping, s.trunk);
+  EXPECT_NEAR(s.length, 1, 1e-3);
+  EXPECT_NEAR(s.frequency, 1, 1e-3);
+  EXPECT_NEAR(s.stiffness, 1, 1e-3);
+  EXPECT_NEAR(s.damping, 1, 1e-3);
+  EXPECT_NEAR(s.trunk, 1, 1e-3);
+  const TrotPolicy p = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
+  const WcpgParams rcf = RcfTrotParams(1.0);
+  EXPECT_NEAR(p.wcpg.H, rcf.H, 1e-4);
+  EXPECT_NEAR(p.wcpg.f, rcf.f, 1e-3);
+  EXPECT_NEAR(p.wcpg.d, rcf.d, 1e-12);
 }
-TEST(TrotExplore, Dump) {
-  if (!std::getenv("TT_EXPLORE")) GTEST_SKIP();
-  const RobotScale sc = ScaleFromHyq(*Hyq(), HyqLegs());
-  std::printf("scale length %.4f freq %.4f stiff %.4f damp %.4f trunk %.4f\n", sc.length, sc.frequency, sc.stiffness, sc.damping, sc.trunk);
-  for (int i = 0; i < 4; ++i) {
-    const auto& g = HyqLegs().leg(i).Geometry();
-    std::printf("leg %d home foot %.4f %.4f %.4f hfe z %.4f\n", i, HyqLegs().HomeFoot(i).x(), HyqLegs().HomeFoot(i).y(), HyqLegs().HomeFoot(i).z(), g.p_BHfe.z());
-  }
-  // phase trace
-  const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
-  TrotRunOptions opt;
-  opt.duration = 8.0;
-  const double T = 1 / policy.wcpg.f;
-  std::vector<double> sa(40, 0), ss(40, 0), mx(40, 0); std::vector<int> n(40, 0);
-  bool prev = true;
-  RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, opt, [&](const Plant& plant, const TrotController& ctrl) {
-    const auto& d = ctrl.Diagnostics();
-    int k = int(plant.Time() / T);
-    if (k < 40) { sa[k] += std::abs(d.phase_error); ss[k] += d.phase_error; mx[k] = std::max(mx[k], std::abs(d.phase_error)); ++n[k]; }
-    if (d.contact[0] && !prev) std::printf("  LF td t=%.3f wcpg phase %.3f est gain phase %.3f stance_cmd %d f %.3f\n", plant.Time(), d.wcpg_phase[0], d.gain_phase[0], int(d.stance_cmd[0]), d.frequency);
-    prev = d.contact[0];
-  });
-  for (int k = 0; k < 40 && n[k]; ++k) std::printf("stride %d: mean|e| %.4f mean e %+.4f max %.4f\n", k, sa[k]/n[k], ss[k]/n[k], mx[k]);
-}
+
 }  // namespace
 }  // namespace gaitlab
+namespace gaitlab { namespace {
+TEST(TrotExplore, Long) {
+  if (!std::getenv("TT_EXPLORE")) GTEST_SKIP();
+  for (double kt : {1.0, 0.0}) {
+    TrotPolicy p = StandingPolicy();
+    p.gains.kp_roll *= kt; p.gains.kd_roll *= kt; p.gains.kp_pitch *= kt; p.gains.kd_pitch *= kt;
+    PrintRoll(kt ? "trunk on 4 s" : "trunk (roll+pitch) off 4 s", RollRecovery(p, 0.1, 4.0));
+    TrotParams tp; 
+    TrotPolicy p2 = StandingPolicy(); p2.gains.kp_roll *= kt; p2.gains.kd_roll *= kt;
+    PrintRoll("roll only", RollRecovery(p2, 0.0, 4.0));
+  }
+}
+}}

@@ -13,17 +13,7 @@
 
 #include "lib/config.h"
 
-// Counts heap allocations so the hot path can be checked for none.  (malloc/free behind
-// operator new/delete is deliberate here.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "../alloc_counter.h"
 
 namespace gaitlab {
 namespace {
