@@ -9,7 +9,7 @@ namespace gaitlab {
 namespace {
 // HyQ reference figures (data/hyq.urdf at its home pose).
 constexpr double kHyqMass = 84.756;        // kg
-constexpr double kHyqLegHeight = 0.5739;   // m, hip joint to foot centre, vertically
+constexpr double kHyqLegHeight = 0.5739;   // m, HAA joint to foot centre, vertically
 constexpr double kHyqHalfWidth = 0.3233;   // m, lateral foot position
 }  // namespace
 
@@ -52,7 +52,7 @@ RobotScale ScaleFromHyq(const RobotModel& model, const Legs& legs) {
   double height = 0, width = 0;
   for (int i = 0; i < kNumLegs; ++i) {
     const LegGeometry& g = legs.leg(i).Geometry();
-    height += std::abs(legs.HomeFoot(i).z() - g.p_BHfe.z()) / kNumLegs;
+    height += std::abs(legs.HomeFoot(i).z() - g.p_BHaa.z()) / kNumLegs;  // hip (HAA) to foot
     width += std::abs(legs.HomeFoot(i).y()) / kNumLegs;
   }
   RobotScale s;

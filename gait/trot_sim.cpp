@@ -121,7 +121,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
       roll.Add(rpy.roll);
       pitch.Add(rpy.pitch);
     }
-    if (plant.Time() > 3.0 / std::max(0.1, policy.wcpg.f)) {
+    if (plant.Time() > trot_params.speed_ramp + 3.0 / std::max(0.1, policy.wcpg.f)) {
       phase_err2 += ctrl.Diagnostics().phase_error * ctrl.Diagnostics().phase_error;
       ++phase_n;
     }

@@ -39,7 +39,7 @@ struct TrotSummary {
   double joint_limit_cost = 0;   ///< integral over the steady part of sum_j exp(-(dist to limit)^2 / (2 s^2)), s = 5% range
   bool fell = false;
   double fall_time = -1;         ///< s, -1 if no fall
-  double phase_error_rms = 0;    ///< rad, estimator vs WCPG phase after 3 strides
+  double phase_error_rms = 0;    ///< rad, estimator vs WCPG phase, from 3 strides after the start-up ramp
   double frequency = 0;          ///< Hz, estimated stride frequency at the end
   double stance_slip_max = 0;    ///< m, not computed (0) unless measured
   double sim_time = 0, wall_time = 0, rtf = 0;
