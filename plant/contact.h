@@ -60,6 +60,8 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   ContactSample Sample(const SimTK::State& state, int i) const;
   /// Moves/creates/drops the anchors for the current state (call between integration intervals).
   void UpdateAnchors(SimTK::State& state) const;
+  /// Sets the anchor of sphere i (e.g. to start a contact pre-loaded at static equilibrium).
+  void SetAnchor(SimTK::State& state, int i, const ContactAnchor& anchor) const { UpdAnchors(state)[i] = anchor; }
   /// Resets every anchor (no contact history).
   void ResetAnchors(SimTK::State& state) const;
 

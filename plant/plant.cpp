@@ -235,6 +235,25 @@ void Plant::ResetTime() {
   state_.setTime(0);
 }
 
+void Plant::PreloadContact(int foot, const Vec3& F_G) {
+  Require(!integ_ready_, "PreloadContact must follow a state change, before stepping");
+  system_.realize(state_, Stage::Velocity);
+  const ContactSample c = contact_->Sample(state_, foot);
+  if (!c.in_contact) return;
+  const SimTK::UnitVec3& n = contact_->Normal();
+  const double fn = ~F_G * n;
+  if (fn <= 0) return;
+  Vec3 ft = F_G - fn * n;
+  const double cap = params_.contact.static_friction * fn;
+  if (ft.norm() > cap) ft *= cap / ft.norm();
+  ContactAnchor a;
+  a.active = true;
+  a.sliding = false;
+  const Vec3 p_surface = c.p_GC - contact_->HeightAbove(c.p_GC) * n;
+  a.p_GA = p_surface + ft * (params_.contact.stick_length / fn);  // F_t = -k_t (C - A), k_t = F_n / l
+  contact_->SetAnchor(state_, foot, a);
+}
+
 void Plant::SetBasePose(const Transform& X_GB) {
   StateChanged();
   matter_.getMobilizedBody(mobods_[0]).setQToFitTransform(state_, X_GB);

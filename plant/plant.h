@@ -72,6 +72,10 @@ class Plant {
   /// negative = penetration) above the ground.
   void PlaceOnGround(double clearance);
   void ResetTime();
+  /// Starts sphere `foot` in sticking contact carrying the ground force F_G (N, in G) at its
+  /// current penetration: its friction anchor is placed where the elastic spring pulls with
+  /// the tangential part of F_G (capped at mu_s F_n). Call after the last pose change.
+  void PreloadContact(int foot, const SimTK::Vec3& F_G);
 
   /// External force (N, in G) applied at the base origin until changed (e.g. a push).
   void SetBaseExternalForce(const SimTK::Vec3& F_G);

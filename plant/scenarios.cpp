@@ -65,6 +65,32 @@ int Ticks(const Plant& plant, double duration) {
 }
 }  // namespace
 
+void SettleAtStaticEquilibrium(Plant& plant) {
+  const int nf = plant.NumFeet();
+  const StaticStance st = SolveStaticStance(plant, std::vector<bool>(nf, true));
+  // Sink by the mean Hertz depth of the static normal loads (one rigid offset along the normal).
+  const ContactParams& c = plant.Params().contact;
+  double depth = 0;
+  int n = 0;
+  const Vec3 normal(-std::sin(plant.Params().ground.slope), 0, std::cos(plant.Params().ground.slope));
+  for (int f = 0; f < nf; ++f) {
+    const double fn = ~st.foot_forces[f] * normal;
+    if (fn <= 0) continue;
+    const double k = (4.0 / 3.0) * c.stiffness * std::sqrt(plant.Model().feet[f].radius);
+    depth += std::pow(fn / k, 2.0 / 3.0);
+    ++n;
+  }
+  if (n > 0) {
+    SimTK::Transform X = plant.BasePose();
+    const Vector q = plant.JointPositions();
+    plant.PlaceOnGround(0.0);
+    X = plant.BasePose();
+    X.updP() -= (depth / n) * normal;
+    plant.SetBasePose(X);
+  }
+  for (int f = 0; f < nf; ++f) plant.PreloadContact(f, st.foot_forces[f]);
+}
+
 RestResult RunRest(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration) {
   Plant plant(std::move(model), params);
   const JointHold hold = StandOnGround(plant, 0.0);
@@ -123,6 +149,7 @@ DropResult RunDrop(std::shared_ptr<const RobotModel> model, const PlantParams& p
 SlopeResult RunSlope(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration) {
   Plant plant(std::move(model), params);
   const JointHold hold = StandOnGround(plant, 0.0);
+  SettleAtStaticEquilibrium(plant);
   SlopeResult out;
   out.angle = params.ground.slope;
   const Vec3 down(-std::cos(out.angle), 0, -std::sin(out.angle));

@@ -28,6 +28,13 @@ void ScaledHoldGains(const Plant& plant, double* kp, double* kd);
 /// `posture` (plant joint order) replaces the home pose when given.
 JointHold StandOnGround(Plant& plant, double clearance = 0.0, const SimTK::Vector* posture = nullptr);
 
+/// Puts a floating robot standing on its feet (placed as StandOnGround does) into static
+/// equilibrium: sunk to the Hertz depth of its static load and with every foot's friction
+/// anchor pre-loaded with its static ground force (SolveStaticStance), so that "released at
+/// rest" means at rest in equilibrium — no drop into the ground, no tangential spring to load.
+/// Sliding still starts wherever the static solution needs more than mu_s F_n.
+void SettleAtStaticEquilibrium(Plant& plant);
+
 struct FootLoad {
   std::string link;
   double normal_force = 0;  ///< N

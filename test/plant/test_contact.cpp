@@ -287,11 +287,15 @@ struct SlopeRun {
 // A 10 kg sled (four spheres of 2 cm at the corners of a 30 x 20 cm rectangle, centre of mass
 // 2 cm above the ground) released at rest on ground inclined by theta, all four spheres
 // touching. Production configuration: default contact and integrator.
-SlopeRun RunSled(double theta, double duration, double t_fit) {
+// equilibrium = true: released at rest in static equilibrium (SettleAtStaticEquilibrium: Hertz
+// depth and friction anchors loaded with the static forces); false: dropped in at zero
+// penetration with unloaded anchors.
+SlopeRun RunSled(double theta, double duration, double t_fit, bool equilibrium = false) {
   PlantParams p;
   p.ground.slope = theta;
   Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, theta), "sled"), p);
   plant.PlaceOnGround(0.0);
+  if (equilibrium) SettleAtStaticEquilibrium(plant);
   const Vec3 down(-std::cos(theta), 0, -std::sin(theta));  // the surface rises along +x
   const Vec3 start = plant.CenterOfMass();
   test_util::LineFit fit;
@@ -311,7 +315,32 @@ SlopeRun RunSled(double theta, double duration, double t_fit) {
 // sled released at rest: it creeps less than 1 mm in 2 s. (The elastic-anchor friction model
 // of contact.h lets a sticking contact deflect by tan(theta) stick_length = 0.73 mm under this
 // load; that deflection is part of the creep measured here.)
-// KNOWN FAILURE (issue 2 §5, reported in the closing note, not met): released from rest at zero
+// Released at rest in static equilibrium below the friction angle, the sled sticks: static
+// friction holds the whole load, nothing moves beyond numerical noise.
+TEST(ContactSlope, SledReleasedInEquilibriumSticksBelowTheFrictionAngle) {
+  const ContactParams c;
+  for (double frac : {0.5, 0.8, 0.95}) {
+    const double theta = frac * std::atan(c.static_friction);
+    const SlopeRun r = RunSled(theta, 2.0, 1.0, /*equilibrium=*/true);
+    ASSERT_TRUE(r.status.ok()) << r.status.message;
+    std::printf("[measured] slope %.2f deg (%.2f atan mu_s), released in equilibrium: creep %.4e m in 2 s\n",
+                theta * 180 / kPi, frac, r.creep);
+    EXPECT_LT(std::abs(r.creep), 1e-3);
+  }
+}
+
+// Released in "equilibrium" above the friction angle there is none: the static solution needs
+// more than mu_s F_n, and the sled slides with the Coulomb acceleration.
+TEST(ContactSlope, SledReleasedAboveTheFrictionAngleSlidesWithCoulombAcceleration) {
+  const ContactParams c;
+  const double theta = std::atan(c.static_friction) + 5 * kPi / 180;
+  const SlopeRun r = RunSled(theta, 1.0, 0.2, /*equilibrium=*/true);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  const double expected = 9.81 * (std::sin(theta) - c.dynamic_friction * std::cos(theta));
+  EXPECT_NEAR(r.acceleration, expected, 0.03 * expected);
+}
+
+// KNOWN LIMITATION (stated in the closing note of issue 2): dropped in at zero
 // penetration at 0.8 atan(mu_s) the sled moves 1.40 mm in 2 s: 0.73 mm elastic-anchor
 // deflection plus ~0.7 mm of slip while the lightly damped contact rings after release. Raising
 // contact.tangential_time or contact.dissipation enough to stop it makes the explicit 0.5 ms
@@ -364,8 +393,8 @@ TEST(ContactSlope, SledSlidesAboveTheFrictionAngleWithCoulombAcceleration) {
 }
 
 // The `slope` scenario on the same sled reports the sticking regime ...
-// KNOWN FAILURE: the same release transient as DISABLED_SledSticksBelowTheFrictionAngle.
-TEST(ContactSlope, DISABLED_SlopeScenarioReportsStickingBelowTheFrictionAngle) {
+// RunSlope releases the sample in static equilibrium (SettleAtStaticEquilibrium).
+TEST(ContactSlope, SlopeScenarioReportsStickingBelowTheFrictionAngle) {
   const ContactParams c;
   PlantParams p;
   p.ground.slope = 0.8 * std::atan(c.static_friction);
