@@ -33,7 +33,7 @@ bool GroundParams::IsValid(std::string* why) const {
 
 bool LimitParams::IsValid(std::string* why) const {
   if (!NonNegative(stop_stiffness)) return Fail(why, "limits.stop_stiffness must be >= 0");
-  if (!NonNegative(stop_dissipation)) return Fail(why, "limits.stop_dissipation must be >= 0");
+  if (!NonNegative(stop_damping)) return Fail(why, "limits.stop_damping must be >= 0");
   return true;
 }
 

@@ -70,12 +70,13 @@ struct GroundParams {
 /// Joint-limit stops and torque saturation.
 struct LimitParams {
   double stop_stiffness = 1.0e4;  ///< Nm/rad (N/m), compliant stop beyond the URDF limits
-  double stop_dissipation = 1.0;  ///< s/rad, Hunt-Crossley-like stop dissipation
+  double stop_damping = 10.0;     ///< Nm s/rad (N s/m), damping inside a limit stop (linear: a
+                                  ///< penetration-scaled Hunt-Crossley term is unstable at 0.5 ms)
   bool saturate_effort = true;    ///< clamp commanded torques to the URDF effort limits
   template <class V>
   void VisitFields(V& v) {
     v("stop_stiffness", stop_stiffness, "Nm/rad, joint-limit stop stiffness");
-    v("stop_dissipation", stop_dissipation, "s/rad, joint-limit stop dissipation");
+    v("stop_damping", stop_damping, "Nm s/rad, damping inside a joint-limit stop");
     v("saturate_effort", saturate_effort, "clamp commanded torques to URDF effort limits");
   }
   bool IsValid(std::string* why) const;

@@ -26,14 +26,14 @@ namespace {
 
 // All joint-space forces in one element (fewer force elements = cheaper realizations):
 // the commanded torques, held in a discrete state variable and changed once per control tick;
-// compliant limit stops, tau = -k x (1 + d xdot_in) beyond the limit (x = penetration,
-// xdot_in = penetration rate; never pulling back into the wall); and URDF joint damping.
+// compliant limit stops, tau = -(k x + c xdot_in) beyond the limit (x = penetration,
+// a linear damper inside the stop, never pulling back into the wall); and URDF joint damping.
 class JointForces : public SimTK::Force::Custom::Implementation {
  public:
   using Joint = Plant::JointForceSpec;  // u filled once the topology is realized
   JointForces(const SimTK::GeneralForceSubsystem& forces, const std::vector<Joint>* joints, const LimitParams& limits,
               SimTK::DiscreteVariableIndex* index)
-      : forces_(forces), joints_(*joints), k_(limits.stop_stiffness), d_(limits.stop_dissipation), index_(index) {}
+      : forces_(forces), joints_(*joints), k_(limits.stop_stiffness), d_(limits.stop_damping), index_(index) {}
   void realizeTopology(SimTK::State& state) const override {
     *index_ = forces_.allocateDiscreteVariable(state, Stage::Dynamics,
                                                new SimTK::Value<Vector>(Vector(int(joints_.size()), 0.0)));
@@ -48,8 +48,8 @@ class JointForces : public SimTK::Force::Custom::Implementation {
       const double qj = q[J.q], uj = u[J.u];
       double f = tau[int(j)] - J.damping * uj;
       if (k_ > 0) {
-        if (qj < J.lower) f += std::max(0.0, k_ * (J.lower - qj) * (1 - d_ * uj));
-        else if (qj > J.upper) f -= std::max(0.0, k_ * (qj - J.upper) * (1 + d_ * uj));
+        if (qj < J.lower) f += std::max(0.0, k_ * (J.lower - qj) - d_ * uj);
+        else if (qj > J.upper) f -= std::max(0.0, k_ * (qj - J.upper) + d_ * uj);
       }
       mobilityForces[J.u] += f;
     }

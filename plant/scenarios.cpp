@@ -148,7 +148,12 @@ DropResult RunDrop(std::shared_ptr<const RobotModel> model, const PlantParams& p
 
 SlopeResult RunSlope(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration) {
   Plant plant(std::move(model), params);
-  const JointHold hold = StandOnGround(plant, 0.0);
+  JointHold hold = StandOnGround(plant, 0.0);
+  // Tilt the base with the ground (surface rises along +x: rotate by -slope about y), so that
+  // all feet touch, then hold that posture against gravity on the slope.
+  plant.SetBasePose(SimTK::Transform(SimTK::Rotation(-params.ground.slope, SimTK::YAxis), plant.BasePose().p()));
+  plant.PlaceOnGround(0.0);
+  if (plant.NumJoints() > 0) hold.tau_ff = SolveStaticStance(plant, std::vector<bool>(plant.NumFeet(), true)).joint_torques;
   SettleAtStaticEquilibrium(plant);
   SlopeResult out;
   out.angle = params.ground.slope;

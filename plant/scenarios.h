@@ -69,7 +69,8 @@ struct SlopeResult {
   double mean_acceleration = 0;  ///< m/s^2 down the slope (least-squares over the run after 0.1 s)
   StepResult status;
 };
-/// Released at rest on ground inclined by params.ground.slope.
+/// Released at rest in static equilibrium (SettleAtStaticEquilibrium), its base tilted with the
+/// ground so that every foot touches, on ground inclined by params.ground.slope.
 SlopeResult RunSlope(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration = 2.0);
 
 }  // namespace gaitlab

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <thread>
+#include <chrono>
 #include <set>
 #include <string>
 #include <vector>
@@ -471,10 +473,15 @@ RunRecord RunOptimize(int threads) {
   RunRecord rec;
   std::mutex mu;
   auto cost = [&](const Eigen::VectorXd& x, const Pi2RolloutInfo& info) {
+    bool alone = false;
     {
       std::lock_guard<std::mutex> lock(mu);
       rec.threads_used.insert(info.thread);
+      alone = threads > 1 && rec.threads_used.size() < 2;
     }
+    // On a loaded machine one worker could take every rollout before the other starts; while
+    // only one has been seen, yield a little so that both really run (results are unaffected).
+    if (alone) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     // Uneven work per rollout, so that threads finish out of order.
     double acc = 0.0;
     for (int i = 0; i < 2000 * (1 + (info.rollout * 7) % 5); ++i) acc += std::sin(i * 1e-3 + x[0]);

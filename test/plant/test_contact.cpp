@@ -399,7 +399,7 @@ TEST(ContactSlope, SlopeScenarioReportsStickingBelowTheFrictionAngle) {
   PlantParams p;
   p.ground.slope = 0.8 * std::atan(c.static_friction);
   const SlopeResult r =
-      RunSlope(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, p.ground.slope), "sled"), p, 2.0);
+      RunSlope(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p, 2.0);  // RunSlope tilts it
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   std::printf("[measured] RunSlope %.2f deg: slide %.4e m, a %.4e m/s^2\n", r.angle * 180 / kPi, r.slide_distance,
               r.mean_acceleration);
@@ -413,7 +413,7 @@ TEST(ContactSlope, SlopeScenarioReportsCoulombSlidingAboveTheFrictionAngle) {
   p.ground.slope = std::atan(c.static_friction) + 5 * kPi / 180;
   const double a_expected = kGravity * (std::sin(p.ground.slope) - c.dynamic_friction * std::cos(p.ground.slope));
   const SlopeResult r =
-      RunSlope(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, p.ground.slope), "sled"), p, 1.0);
+      RunSlope(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p, 1.0);  // RunSlope tilts it
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   std::printf("[measured] RunSlope %.2f deg: a %.5f m/s^2 (closed form %.5f, %+.3f%%)\n", r.angle * 180 / kPi,
               r.mean_acceleration, a_expected, 100 * (r.mean_acceleration / a_expected - 1));
