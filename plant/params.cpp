@@ -39,8 +39,7 @@ bool LimitParams::IsValid(std::string* why) const {
 
 bool SimParams::IsFixedStep() const {
   return integrator == "semi_explicit_euler" || integrator == "simbody_semi_explicit_euler" ||
-         integrator == "explicit_euler" ||
-         integrator == "rk2" || integrator == "verlet_fixed";
+         integrator == "explicit_euler" || integrator == "rk2";
 }
 
 bool SimParams::IsValid(std::string* why) const {

@@ -63,7 +63,7 @@ class Plant {
   /// Index in the mobility vector u of joint j.
   int JointU(int j) const { return joint_u_[j]; }
 
-  // ---- setting the state (time is reset to 0 and contact history cleared) ----
+  // ---- setting the state (contact history is cleared; ResetTime() sets the time to 0) ----
   void SetBasePose(const SimTK::Transform& X_GB);
   void SetBaseVelocity(const SimTK::SpatialVec& V_GB);  ///< (angular, linear) in G
   void SetJointPositions(const SimTK::Vector& q);
