@@ -105,11 +105,11 @@ void FootContactForce::ResetAnchors(SimTK::State& state) const {
 }
 
 void FootContactForce::UpdateAnchors(SimTK::State& state) const {
-  std::vector<ContactSample> samples(spheres_.size());
-  for (int i = 0; i < NumSpheres(); ++i) samples[i] = Sample(state, i);
+  // No allocation on this per-step path: sphere i is sampled (which reads only anchor i) before
+  // anchor i changes.
   std::vector<ContactAnchor>& anchors = UpdAnchors(state);
   for (int i = 0; i < NumSpheres(); ++i) {
-    const ContactSample& c = samples[i];
+    const ContactSample c = Sample(state, i);
     ContactAnchor& a = anchors[i];
     if (!c.in_contact) {
       a.active = a.sliding = false;

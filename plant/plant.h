@@ -120,6 +120,7 @@ class Plant {
   double Weight() const { return TotalMass() * params_.sim.gravity; }
   SimTK::Vec3 CenterOfMass() const;
   double HeightAboveGround(const SimTK::Vec3& p_G) const { return contact_->HeightAbove(p_G); }
+  const SimTK::UnitVec3& GroundNormal() const { return contact_->Normal(); }
 
   /// Direct access for advanced use (e.g. state mutation in tests).
   const SimTK::MultibodySystem& System() const { return system_; }

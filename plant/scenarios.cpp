@@ -72,7 +72,7 @@ void SettleAtStaticEquilibrium(Plant& plant) {
   const ContactParams& c = plant.Params().contact;
   double depth = 0;
   int n = 0;
-  const Vec3 normal(-std::sin(plant.Params().ground.slope), 0, std::cos(plant.Params().ground.slope));
+  const Vec3 normal = plant.GroundNormal();
   for (int f = 0; f < nf; ++f) {
     const double fn = ~st.foot_forces[f] * normal;
     if (fn <= 0) continue;
@@ -81,10 +81,8 @@ void SettleAtStaticEquilibrium(Plant& plant) {
     ++n;
   }
   if (n > 0) {
-    SimTK::Transform X = plant.BasePose();
-    const Vector q = plant.JointPositions();
     plant.PlaceOnGround(0.0);
-    X = plant.BasePose();
+    SimTK::Transform X = plant.BasePose();
     X.updP() -= (depth / n) * normal;
     plant.SetBasePose(X);
   }

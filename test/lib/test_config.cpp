@@ -15,6 +15,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test/expect_error.h"
+
 namespace gaitlab {
 namespace {
 
@@ -76,17 +78,7 @@ std::string TempFile(const std::string& name, const std::string& contents) {
   return path;
 }
 
-void ExpectErrorNaming(const std::function<void()>& f, const std::vector<std::string>& words) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    for (const auto& w : words) EXPECT_NE(msg.find(w), std::string::npos) << "'" << w << "' not in: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a gaitlab::Error: " << e.what();
-  }
-}
+using test_util::ExpectErrorNaming;
 
 // ---------------------------------------------------------------------------------------------
 TEST(Config, JsonFileLoadsIntoTheGroups) {

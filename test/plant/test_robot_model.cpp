@@ -21,6 +21,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test/expect_error.h"
+
 #include "lib/config.h"
 #include "plant/plant.h"
 
@@ -638,19 +640,9 @@ TEST(Loader, ModelOptionsAreAParameterGroup) {
 // ---------------------------------------------------------------------------------------------
 // Bad input: a gaitlab::Error naming the file and the culprit, never a crash.
 // ---------------------------------------------------------------------------------------------
+// Loader errors must also be one line, as the CLI prints them.
 void ExpectErrorNaming(const std::function<void()>& f, const std::vector<std::string>& words) {
-  try {
-    f();
-    ADD_FAILURE() << "no error thrown";
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    for (const auto& w : words) EXPECT_NE(msg.find(w), std::string::npos) << "'" << w << "' not in: " << msg;
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a gaitlab::Error: " << e.what();
-  } catch (...) {
-    ADD_FAILURE() << "non-standard exception";
-  }
+  test_util::ExpectErrorNaming(f, words, /*one_line=*/true);
 }
 
 void ExpectUrdfError(const std::string& xml, const std::vector<std::string>& words, const ModelOptions& opt = {}) {
