@@ -39,6 +39,7 @@ void RegisterSimulate(CLI::App& root) {
     const PlantParams params = args->LoadParams(&set);
     TrotRunOptions opt;
     opt.duration = args->duration;
+    opt.target_speed = args->speed;
     opt.seed = args->seed;
     opt.csv_path = args->out;
     if (!args->push.empty()) {

@@ -33,7 +33,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
   if (opt.seed != 0) {
     RandomStream rng(opt.seed, 7, 0, 0);
     Vector q = plant.JointPositions();
-    for (int j = 0; j < q.size(); ++j) q[j] += 0.01 * (2 * rng.Uniform() - 1);
+    for (int j = 0; j < q.size(); ++j) q[j] += opt.start_noise * (2 * rng.Uniform() - 1);
     const SimTK::Transform X = plant.BasePose();
     plant.SetJointPositions(q);
     plant.SetBasePose(X);
@@ -47,6 +47,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
   const double dt = plant_params.sim.control_period;
   const int ticks = static_cast<int>(std::llround(opt.duration / dt));
   const double weight = plant.Weight();
+  s.weight = weight;
   Running roll, pitch;
   double x_start = 0, phase_err2 = 0;
   int phase_n = 0;
@@ -156,8 +157,9 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
     s.mean_speed = s.distance / steady_time;
     s.cot = s.distance > 1e-6 ? s.energy / (weight * s.distance) : SimTK::Infinity;
   }
-  s.speed_error = s.commanded_speed > 1e-9 ? std::abs(s.mean_speed - s.commanded_speed) / s.commanded_speed
-                                           : std::abs(s.mean_speed);
+  s.target_speed = opt.target_speed >= 0 ? opt.target_speed : s.commanded_speed;
+  s.speed_error = s.target_speed > 1e-9 ? std::abs(s.mean_speed - s.target_speed) / s.target_speed
+                                        : std::abs(s.mean_speed);
   s.pitch_roll_var = roll.Var() + pitch.Var();
   s.phase_error_rms = phase_n ? std::sqrt(phase_err2 / phase_n) : 0;
   s.frequency = ctrl.Diagnostics().frequency;
@@ -167,6 +169,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
 Json SummaryToJson(const TrotSummary& s) {
   auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
   return {{"commanded_speed", s.commanded_speed},
+          {"target_speed", s.target_speed},
           {"mean_speed", s.mean_speed},
           {"speed_error", num(s.speed_error)},
           {"distance", s.distance},

@@ -17,17 +17,20 @@ struct TrotRunOptions {
   double duration = 10.0;        ///< s
   double settle_time = 2.0;      ///< s, figures (speed, CoT, variances) are taken after this
   uint64_t seed = 0;             ///< 0: exact start; else a small random joint perturbation
+  double start_noise = 0.01;     ///< rad, amplitude of that perturbation (uniform per joint)
   double push_time = -1;         ///< s, start of a trunk push (< 0: none)
   SimTK::Vec3 push_force{0};     ///< N, in G
   double push_duration = 0;      ///< s
   std::string csv_path;          ///< trajectory CSV (empty: none)
+  double target_speed = -1;      ///< m/s, speed the speed error is measured against (< 0: the policy's V)
 };
 
 /// Figures of one run; names follow the `gaitlab simulate` JSON keys.
 struct TrotSummary {
   double commanded_speed = 0;
   double mean_speed = 0;         ///< m/s, forward (heading) speed over the steady part
-  double speed_error = 0;        ///< |mean - commanded| / commanded (absolute m/s if commanded 0)
+  double target_speed = 0;       ///< m/s, TrotRunOptions::target_speed, or the policy's V
+  double speed_error = 0;        ///< |mean - target| / target (absolute m/s if the target is 0)
   double distance = 0;           ///< m, forward, over the steady part
   double energy = 0;             ///< J, integral of sum |tau qdot| over the steady part
   double cot = 0;                ///< energy / (m g distance)
@@ -46,6 +49,7 @@ struct TrotSummary {
   StepStatus status = StepStatus::kOk;
   std::string message;
   double standing_height = 0;    ///< m, base height at the start
+  double weight = 0;             ///< N, m g of the robot
 };
 
 /// Called every tick after stepping (for logs); may be empty.

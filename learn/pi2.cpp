@@ -138,6 +138,7 @@ int IntFromJson(const Json& j, const char* key, const std::string& where) {
 
 Json ResultToJson(const Pi2RolloutCost& r) {
   return Json{{"cost", r.cost},
+              {"group_costs", VectorToJson(r.group_costs)},
               {"step_costs", VectorToJson(r.step_costs)},
               {"terminal_cost", r.terminal_cost},
               {"activations", MatrixToJson(r.activations)}};
@@ -152,6 +153,7 @@ Pi2RolloutCost ResultFromJson(const Json& j, const std::string& where) {
   r.terminal_cost = terminal.get<double>();
   r.step_costs = VectorFromJson(Key(j, "step_costs", where), where + ".step_costs");
   r.activations = MatrixFromJson(Key(j, "activations", where), where + ".activations");
+  if (j.contains("group_costs")) r.group_costs = VectorFromJson(j["group_costs"], where + ".group_costs");
   return r;
 }
 
@@ -280,6 +282,18 @@ Eigen::VectorXd Pi2TemporalAverage(const Eigen::MatrixXd& step_updates,
 // ------------------------------------------------------------------------------------------
 // Optimizer
 
+int Pi2Problem::num_groups() const {
+  return group_of.empty() ? 1 : 1 + *std::max_element(group_of.begin(), group_of.end());
+}
+
+bool Pi2Optimizer::GroupActive(int group, int update) const {
+  if (problem_.group_active_updates.empty()) return true;
+  const int until = problem_.group_active_updates[group];
+  return until <= 0 || update < until;
+}
+
+int Pi2Optimizer::GroupOf(int j) const { return problem_.group_of.empty() ? 0 : problem_.group_of[j]; }
+
 Pi2Optimizer::Pi2Optimizer(Pi2Problem problem, Pi2Options options)
     : options_(std::move(options)), problem_(std::move(problem)) {
   Init();
@@ -323,6 +337,20 @@ void Pi2Optimizer::Init() {
             "invalid Pi2Problem: initial_mean of parameter " + name(j) + " (" +
                 Num(p.initial_mean[j]) + ") is outside [lower, upper]");
   }
+  Require(p.group_of.empty() || static_cast<int>(p.group_of.size()) == n,
+          "invalid Pi2Problem: group_of has " + std::to_string(p.group_of.size()) + " entries, expected " +
+              std::to_string(n));
+  for (int j = 0; j < static_cast<int>(p.group_of.size()); ++j)
+    Require(p.group_of[j] >= 0, "invalid Pi2Problem: group_of of parameter " + name(j) + " is negative");
+  const int n_groups = p.num_groups();
+  for (int g = 0; g < n_groups; ++g)
+    Require(p.group_of.empty() || std::count(p.group_of.begin(), p.group_of.end(), g) > 0,
+            "invalid Pi2Problem: group " + std::to_string(g) + " has no parameters");
+  Require(p.group_active_updates.empty() || static_cast<int>(p.group_active_updates.size()) == n_groups,
+          "invalid Pi2Problem: group_active_updates has " + std::to_string(p.group_active_updates.size()) +
+              " entries, expected one per group (" + std::to_string(n_groups) + ")");
+  Require(n_groups == 1 || options_.mode == "episodic",
+          "invalid Pi2Problem: parameter groups need mode \"episodic\"");
   if (p.block_sizes.empty()) p.block_sizes = {n};
   int total = 0;
   for (int b : p.block_sizes) {
@@ -381,6 +409,9 @@ void Pi2Optimizer::PrepareSamples() {
       s.origin_rollout = k;
       s.needs_evaluation = true;
     }
+    // Frozen groups sit at the mean, in fresh and reused samples alike.
+    for (int j = 0; j < n; ++j)
+      if (!GroupActive(GroupOf(j), update_)) s.theta[j] = mean_[j];
   }
 }
 
@@ -440,9 +471,28 @@ Pi2UpdateSummary Pi2Optimizer::Update(const std::vector<Pi2RolloutCost>& results
       if (control) costs[k] += 0.5 * samples_[k].theta.dot(r_diag.cwiseProduct(samples_[k].theta));
     }
     weights = Pi2Weights(costs, options_.eliteness);
+    const int n_groups = problem_.num_groups();
+    if (n_groups == 1) {
+      for (int k = 0; k < k_total; ++k) delta += weights[k] * eps[k];
+    } else {
+      for (int g = 0; g < n_groups; ++g) {
+        if (!GroupActive(g, update_)) continue;
+        Eigen::VectorXd gc(k_total);
+        for (int k = 0; k < k_total; ++k) {
+          const Pi2RolloutCost& r = *res[k];
+          Require(r.group_costs.size() == 0 || r.group_costs.size() == n_groups,
+                  "Pi2Optimizer::Update: rollout " + std::to_string(k) + " has " +
+                      std::to_string(r.group_costs.size()) + " group costs, expected " + std::to_string(n_groups));
+          gc[k] = (r.group_costs.size() == 0 ? r.cost : r.group_costs[g]) + (costs[k] - r.cost);
+        }
+        const Eigen::VectorXd wg = Pi2Weights(gc, options_.eliteness);
+        for (int k = 0; k < k_total; ++k)
+          for (int j = 0; j < n; ++j)
+            if (GroupOf(j) == g) delta[j] += wg[k] * eps[k][j];
+      }
+    }
     for (int k = 0; k < k_total; ++k) {
       if (weights[k] == 0) continue;
-      delta += weights[k] * eps[k];
       if (samples_[k].reused) continue;
       const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
       cov_samples += weights[k] * e * e.transpose();
@@ -613,7 +663,9 @@ Json Pi2Optimizer::ToJson() const {
                {"lower", VectorToJson(problem_.lower)},
                {"upper", VectorToJson(problem_.upper)},
                {"block_sizes", problem_.block_sizes},
-               {"names", problem_.names}};
+               {"names", problem_.names},
+               {"group_of", problem_.group_of},
+               {"group_active_updates", problem_.group_active_updates}};
   Json elites = Json::array();
   for (const Elite& e : elites_) {
     Json je{{"theta", VectorToJson(e.theta)},
@@ -654,6 +706,9 @@ Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
   try {
     opt.problem_.block_sizes = Key(jp, "block_sizes", "problem").get<std::vector<int>>();
     opt.problem_.names = Key(jp, "names", "problem").get<std::vector<std::string>>();
+    if (jp.contains("group_of")) opt.problem_.group_of = jp["group_of"].get<std::vector<int>>();
+    if (jp.contains("group_active_updates"))
+      opt.problem_.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("PI2 state: problem.block_sizes/names: ") + e.what());
   }

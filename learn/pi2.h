@@ -52,6 +52,18 @@
 // zero; they do count in the mean.  Then C <- (1 - lr) C + lr C_samples, with its eigenvalues (or
 // diagonal, with covariance_diagonal_only) bounded to [min_ratio, max_ratio]^2 initial_stddev^2.
 //
+// Parameter groups (episodic mode; Pontón et al. 2014 learn the WCPG and the GAIN parameters
+// together but with different costs, and explore the WCPG set during the first 25 updates only).
+// Pi2Problem::group_of splits theta into G groups; a rollout reports one cost per group
+// (Pi2RolloutCost::group_costs) and the mean of group g moves by sum_k P_gk eps_k restricted to
+// the group, with P_g the weights of group g's costs (control cost added to each).  A group
+// whose schedule has ended (update >= group_active_updates[g]) is held at its mean: its noise is
+// zero, reused elites take the mean's values there, and its mean no longer moves.  Covariance
+// adaptation, the summary's costs and weights and the ranking for reuse use the total `cost`;
+// so where a group's own cost conflicts with the total (rather than being a part of it, as the
+// WCPG cost is of the trot's total), elites that are best in total keep pulling that group:
+// use reused = 0 there.
+//
 // Failed rollouts.  A cost that is NaN or +/-inf gets weight exactly 0; a diverged or fallen
 // rollout should still be reported with a large finite cost where possible.  If every rollout of
 // an update failed, the mean and covariance are kept.
@@ -138,11 +150,20 @@ struct Pi2Problem {
   Eigen::VectorXd upper;               ///< upper bounds (+inf allowed); empty = unbounded
   std::vector<int> block_sizes;        ///< time_dependent: consecutive blocks with their own M (one per DOF); empty = one
   std::vector<std::string> names;      ///< optional parameter names, used in error messages
+  /// Episodic mode: parameter groups with their own cost and schedule (see "Parameter groups"
+  /// above).  group_of[j] is the group of parameter j (0 ... G-1); empty = one group.
+  std::vector<int> group_of;
+  /// Per group: it is explored and updated in updates [0, active_updates[g]) only, then frozen at
+  /// its mean (<= 0: always active).  Empty = all groups always active.
+  std::vector<int> group_active_updates;
+  /// Number of groups (1 + the largest group_of entry; 1 when group_of is empty).
+  int num_groups() const;
 };
 
 /// One rollout's outcome, as the caller hands it back.
 struct Pi2RolloutCost {
-  double cost = 0.0;              ///< episodic: total cost J_k of the rollout
+  double cost = 0.0;              ///< episodic: total cost J_k of the rollout (ranks the rollouts for reuse)
+  Eigen::VectorXd group_costs;    ///< episodic, grouped problems: cost that weights group g's update; empty = `cost` for all
   Eigen::VectorXd step_costs;     ///< time_dependent: immediate cost q_i of each of the N steps
   double terminal_cost = 0.0;     ///< time_dependent: terminal cost phi_N
   Eigen::MatrixXd activations;    ///< time_dependent: N x n, row i = basis vector g_i (theta-linear policy)
@@ -253,6 +274,8 @@ class Pi2Optimizer {
   void Init();
   void PrepareSamples();
   double ScheduleStddev(int update) const;
+  bool GroupActive(int group, int update) const;
+  int GroupOf(int parameter) const;
 
   Pi2Options options_;
   Pi2Problem problem_;

@@ -20,6 +20,7 @@
 
 #include "lib/error.h"
 #include "lib/random.h"
+#include "test/expect_error.h"
 
 namespace gaitlab {
 namespace {
@@ -157,6 +158,83 @@ TEST(Pi2, TheControlCostPullsTheMeanTowardsZero) {
 
 // ---------------------------------------------------------------------------------------------
 // Weights
+
+// Two groups with their own costs: each group follows its own cost, not the total.  Group 0's
+// cost has its minimum at x0 = 1, the total at x0 = -1; a single-cost PI2 would go to -1.
+// No reuse: elites are ranked by the total, which here conflicts with group 0's own cost.
+TEST(Pi2, EachParameterGroupFollowsItsOwnCost) {
+  Pi2Problem p = ProblemAt(Eigen::Vector2d(0, 0));
+  p.group_of = {0, 1};
+  Pi2Options o;
+  o.updates = 150;
+  o.noise_decay = 0.96;
+  o.noise_floor = 1e-4;
+  o.initial_stddev = 0.5;
+  o.reused = 0;
+  Pi2Optimizer opt(p, o);
+  while (!opt.done()) {
+    const auto& samples = opt.Samples();
+    std::vector<Pi2RolloutCost> costs(samples.size());
+    for (size_t k = 0; k < samples.size(); ++k) {
+      const Eigen::VectorXd& x = samples[k].theta;
+      const double own0 = (x[0] - 1) * (x[0] - 1);
+      const double total = 4 * (x[0] + 1) * (x[0] + 1) + (x[1] - 2) * (x[1] - 2);
+      costs[k].cost = total;
+      costs[k].group_costs = Eigen::Vector2d(own0, total);
+    }
+    opt.Update(costs);
+  }
+  EXPECT_NEAR(opt.mean()[0], 1.0, 1e-2);
+  EXPECT_NEAR(opt.mean()[1], 2.0, 0.05);  // slower: the total's spread is mostly x0's
+}
+
+// A group with a schedule is explored and moved only in its first updates, then held exactly.
+TEST(Pi2, AGroupIsFrozenAtItsMeanAfterItsActiveUpdates) {
+  Pi2Problem p = ProblemAt(Eigen::Vector3d(0, 0, 0));
+  p.group_of = {0, 0, 1};
+  p.group_active_updates = {5, 0};
+  Pi2Options o;
+  o.updates = 12;
+  Pi2Optimizer opt(p, o);
+  Eigen::VectorXd frozen_at;
+  while (!opt.done()) {
+    const int u = opt.update();
+    if (u == 5) frozen_at = opt.mean();
+    const auto& samples = opt.Samples();
+    std::vector<Pi2RolloutCost> costs(samples.size());
+    for (size_t k = 0; k < samples.size(); ++k) {
+      const Eigen::VectorXd& x = samples[k].theta;
+      if (u >= 5) {
+        EXPECT_EQ(x[0], frozen_at[0]) << "update " << u << " rollout " << k;
+        EXPECT_EQ(x[1], frozen_at[1]) << "update " << u << " rollout " << k;
+      }
+      costs[k].cost = (x - Eigen::Vector3d(3, 3, 3)).squaredNorm();
+    }
+    opt.Update(costs);
+  }
+  ASSERT_EQ(frozen_at.size(), 3);
+  EXPECT_NE(frozen_at[0], 0.0);  // it did move while active
+  EXPECT_EQ(opt.mean()[0], frozen_at[0]);
+  EXPECT_EQ(opt.mean()[1], frozen_at[1]);
+  EXPECT_NE(opt.mean()[2], frozen_at[2]);  // the other group kept learning
+  // The schedule survives a JSON round trip.
+  const Pi2Optimizer back = Pi2Optimizer::FromJson(opt.ToJson());
+  EXPECT_EQ(back.problem().group_active_updates, p.group_active_updates);
+  EXPECT_EQ(back.problem().group_of, p.group_of);
+}
+
+TEST(Pi2, GroupsNeedEpisodicModeAndAScheduleEntryPerGroup) {
+  Pi2Problem p = ProblemAt(Eigen::Vector2d(0, 0));
+  p.group_of = {0, 1};
+  p.group_active_updates = {3};
+  test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, Pi2Options{}); }, {"group_active_updates", "2"});
+  p.group_active_updates.clear();
+  Pi2Options o;
+  o.mode = "time_dependent";
+  test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, o); }, {"groups", "episodic"});
+  p.group_of = {0, 2};
+  test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, Pi2Options{}); }, {"group 1", "no parameters"});
+}
 
 TEST(Pi2, WeightsAreInvariantToPositiveAffineChangesOfTheCost) {
   Eigen::VectorXd j(7);

@@ -1,0 +1,80 @@
+// gaitlab learn: PI2 learns the WCPG and GAIN parameters of the trot at one speed.
+#include <cstdio>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/common.h"
+#include "learn/trot_learner.h"
+
+namespace gaitlab::app {
+
+void RegisterLearn(CLI::App& root) {
+  struct Args : RobotArgs {
+    LearnOptions learn;
+    std::string out = "learn_out", params_file;
+    int threads = 0;
+    bool resume = false, quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = root.add_subcommand("learn", "learn a trot policy at one speed with PI2 (WCPG + impedance)");
+  args->AddTo(cmd, false);
+  cmd->add_option("--speed", args->learn.speed, "target speed (m/s)")->capture_default_str()->check(CLI::Range(0.0, 3.0));
+  cmd->add_option("--updates", args->learn.updates, "PI2 updates")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--rollouts", args->learn.rollouts, "rollouts per update (best half reused)")
+      ->capture_default_str()->check(CLI::Range(2, 10000));
+  cmd->add_option("--episode", args->learn.episode, "simulated seconds per rollout")->capture_default_str();
+  cmd->add_option("--seed", args->learn.seed, "random seed")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--out", args->out, "output directory")->capture_default_str();
+  cmd->add_option("--params", args->params_file, "initial policy JSON (default: the RCF policy for --speed)");
+  cmd->add_flag("--resume", args->resume, "continue the run checkpointed in --out");
+  cmd->add_flag("--quiet", args->quiet, "no progress bar");
+  cmd->footer("Parameter groups for --config/--set: learn, contact, ground, limits, sim, trot, wcpg, gains "
+              "(wcpg/gains: the initial policy).  Outputs in --out: policy.json, learning_curve.csv, "
+              "impedance.csv, learn.json, checkpoint.json, learning_curve.png, impedance.png.");
+  cmd->callback([args] {
+    auto model = args->LoadModel();
+    const Legs legs(*model);
+    TrotParams trot;
+    LearnOptions learn = args->learn;
+    TrotPolicy initial = DefaultTrotPolicy(*model, legs, learn.speed);
+    ConfigSet set;
+    set.Bind("learn", &learn);
+    set.Bind("trot", &trot);
+    set.Bind("wcpg", &initial.wcpg);
+    set.Bind("gains", &initial.gains);
+    const PlantParams params = args->LoadParams(&set);
+    if (!args->params_file.empty()) initial = TrotPolicy::Load(args->params_file, initial);
+    TrotLearner learner(model, params, trot, initial, learn);
+    const LearnResult r = learner.Run(args->out, args->resume, args->threads, !args->quiet);
+    const auto pngs = WriteLearnOutputs(args->out, r, learner.space(), learn, model->name);
+    const TrotCost& c0 = r.curve.front().cost;
+    const TrotCost& c1 = r.curve.back().cost;
+    Json j{{"out", args->out},
+           {"speed", learn.speed},
+           {"initial_cost", c0.total},
+           {"final_cost", c1.total},
+           {"cost_reduction", 1 - c1.total / c0.total},
+           {"rollouts_per_second", r.rollouts_per_second},
+           {"resumed_from", r.resumed_from}};
+    if (learn.validate > 0) {
+      j["learned"] = SummaryToJson(r.learned_validation);
+      j["initial"] = SummaryToJson(r.initial_validation);
+    }
+    if (args->json) return PrintJson(j);
+    std::printf("%s at %.2f m/s: noiseless cost %.4f -> %.4f (%+.1f%%) over %d updates, %.2f rollouts/s\n",
+                model->name.c_str(), learn.speed, c0.total, c1.total, 100 * (c1.total / c0.total - 1),
+                r.curve.back().update, r.rollouts_per_second);
+    if (learn.validate > 0) {
+      for (int i = 0; i < 2; ++i) {
+        const TrotSummary& s = i == 0 ? r.learned_validation : r.initial_validation;
+        std::printf("  %-8s %4.0f s: speed %.3f m/s (error %.1f%%), CoT %.3f, %s\n", i == 0 ? "learned" : "initial",
+                    learn.validate, s.mean_speed, 100 * s.speed_error, s.cot, s.fell ? "FELL" : "no fall");
+      }
+    }
+    std::printf("  wrote %s/{policy.json,learning_curve.csv,impedance.csv,learn.json}%s\n", args->out.c_str(),
+                pngs.empty() ? " (no plots: gnuplot missing)" : " and the PNG plots");
+  });
+}
+
+}  // namespace gaitlab::app

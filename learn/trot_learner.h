@@ -1,0 +1,183 @@
+// Learning a trot policy at one speed with PI2 (Pontón et al. 2014 §III-IV): the WCPG set and
+// the GAIN set explored together on the simulated robot, the WCPG set only during the first
+// `wcpg_updates` updates, each set weighted by its own cost (learn/trot_cost.h).
+//
+// The parameter vector (TrotParameterSpace): H, L, d, f, V, then GainPolicy::Flatten() (6N
+// Von Mises weights of KP/KD per joint group, kp_roll, kd_roll, kp_pitch, kd_pitch).  Every other
+// field of the policy (oscillator constants, gait pattern) is held at the initial policy's value.
+// Scales (one unit of exploration) and bounds, from the initial value x0 of each parameter:
+//   H  scale wcpg_scale*H0,              bounds [0.4 H0, 2 H0]
+//   L  scale max(0.02 m, wcpg_scale*L0), bounds [0, 2 L0 + 0.1 m]
+//   d  scale 0.03,                        bounds [0.25, 0.75]
+//   f  scale wcpg_scale*f0,              bounds [0.5 f0, 1.6 f0]
+//   V  scale max(0.05 m/s, wcpg_scale*V0), bounds [0, 2 V0 + 0.3 m/s]
+//   gains scale gain_scale*x0,           bounds [0.1 x0, 3 x0]
+// With initial_stddev 1 the first update explores 10% of each initial value (defaults); the
+// geometric decay (0.95 per update, floor 0.2) brings that to 2.8% at update 25 and 2% from 32 on.
+//
+// A rollout is RunTrot over `episode` seconds from a start perturbed by a seed that is a function
+// of (seed, update, rollout) only; its cost is measured after `settle` seconds (the start-up ramp
+// of the controller is 1 s).  The noiseless cost (the learning curve) is the mean policy's rollout
+// from the unperturbed start, evaluated in the same parallel batch as each update's samples.
+//
+// Checkpoints.  After every update DIR/checkpoint.json is rewritten atomically with everything the
+// run needs to continue (the PI2 state, the frozen cost weights, the learning curve and the
+// impedance snapshots).  `Run(resume = true)` continues from it and ends with exactly the result
+// of an uninterrupted run: every rollout depends only on (parameters, seed, update, rollout), the
+// PI2 state round-trips bit-exactly, and ParallelFor keeps the results independent of the thread
+// count.  A run killed at any moment loses at most the update in progress.
+//
+// Tuning guide: the cost barely moves -> raise initial_stddev (or the scales); the curve is noisy
+// or gets worse late -> lower the noise floor or raise the rollouts; many falls in the first
+// updates -> lower initial_stddev; a speed the initial policy cannot hold (falls) -> start from a
+// policy learned at a neighbouring speed (`--params`).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gait/trot_policy.h"
+#include "gait/trot_sim.h"
+#include "learn/pi2.h"
+#include "learn/trot_cost.h"
+#include "plant/params.h"
+
+namespace gaitlab {
+
+/// How `gaitlab learn` learns (config group "learn").
+struct LearnOptions {
+  double speed = 1.0;          ///< m/s, target speed of the policy
+  int updates = 50;            ///< PI2 updates
+  int rollouts = 10;           ///< rollouts per update, reused ones included
+  int reused = 5;              ///< best rollouts of an update carried into the next (re-evaluated)
+  int wcpg_updates = 25;       ///< the WCPG set is explored and updated in the first this-many updates
+  double episode = 6.0;        ///< s, simulated time of a rollout
+  double settle = 2.0;         ///< s, the cost is measured after this
+  double eliteness = 10.0;     ///< h of the PI2 weights
+  double initial_stddev = 1.0; ///< exploration std at update 0, in units of the scales
+  double noise_decay = 0.95;   ///< geometric decay of the exploration std per update
+  double noise_floor = 0.2;    ///< lowest exploration std, fraction of initial_stddev
+  double wcpg_scale = 0.1;     ///< exploration unit of H, f (and L, V), fraction of the initial value
+  double gain_scale = 0.1;     ///< exploration unit of every gain, fraction of its initial value
+  double fall_penalty = 10.0;  ///< a fall costs this many times the initial total
+  double start_noise = 0.01;   ///< rad, joint perturbation of each rollout's start (0: exact starts)
+  int seed = 1;                ///< random seed of exploration and start perturbations
+  int snapshot_every = 10;     ///< impedance profiles are kept every this-many updates (and the last)
+  double validate = 20.0;      ///< s, final runs of the learned and the initial policy (0: skip)
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("speed", speed, "m/s, target speed of the policy");
+    v("updates", updates, "PI2 updates");
+    v("rollouts", rollouts, "rollouts per update, reused ones included");
+    v("reused", reused, "best rollouts carried into the next update, at most rollouts/2");
+    v("wcpg_updates", wcpg_updates, "the WCPG set is explored only in the first this-many updates");
+    v("episode", episode, "s, simulated time of one rollout");
+    v("settle", settle, "s, the cost is measured after this");
+    v("eliteness", eliteness, "h of the PI2 weights exp(-h (J - min)/(max - min))");
+    v("initial_stddev", initial_stddev, "exploration std at update 0, in units of the scales");
+    v("noise_decay", noise_decay, "geometric decay of the exploration std per update");
+    v("noise_floor", noise_floor, "lowest exploration std, fraction of initial_stddev");
+    v("wcpg_scale", wcpg_scale, "exploration unit of the WCPG set, fraction of the initial value");
+    v("gain_scale", gain_scale, "exploration unit of each gain, fraction of its initial value");
+    v("fall_penalty", fall_penalty, "a fall costs this many times the initial total cost");
+    v("start_noise", start_noise, "rad, joint perturbation of each rollout's start");
+    v("seed", seed, "random seed of the exploration and the start perturbations");
+    v("snapshot_every", snapshot_every, "impedance profiles kept every this-many updates");
+    v("validate", validate, "s, final check runs of the learned and the initial policy (0: none)");
+  }
+  bool IsValid(std::string* why) const;
+};
+
+/// The learned parameters as one vector, with scales, bounds and groups (0 = WCPG, 1 = GAIN).
+struct TrotParameterSpace {
+  TrotPolicy base;  ///< the initial policy: fields that are not learned come from here
+  std::vector<std::string> names;
+  Eigen::VectorXd initial, scale, lower, upper;
+  std::vector<int> group_of;
+  static constexpr int kWcpgGroup = 0, kGainGroup = 1, kNumWcpg = 5;
+
+  static TrotParameterSpace ForPolicy(const TrotPolicy& initial, const LearnOptions& options);
+  Eigen::VectorXd ToVector(const TrotPolicy& p) const;
+  TrotPolicy ToPolicy(const Eigen::VectorXd& theta) const;
+  /// 1/2 theta_g^T R theta_g over the GAIN set, R = diag(1 / initial^2).
+  double ControlCost(const Eigen::VectorXd& theta) const;
+  int size() const { return static_cast<int>(initial.size()); }
+};
+
+/// One row of the learning curve: the mean policy after `update` updates, noiseless.
+struct LearningCurveRow {
+  int update = 0;
+  TrotCost cost;
+  double mean_speed = 0, cot = 0;
+  double best_rollout_cost = 0, effective_sample_size = 0, stddev = 0;
+  int failed_rollouts = 0;
+  double wall_time = 0;  ///< s since the start of the run (summed over resumed sessions)
+};
+
+/// What Run() produced (also written to DIR).
+struct LearnResult {
+  TrotPolicy policy;
+  std::vector<LearningCurveRow> curve;          ///< updates 0 ... updates
+  std::map<int, Eigen::VectorXd> snapshots;     ///< update -> parameter vector
+  TrotCostWeights weights;
+  TrotSummary learned_validation, initial_validation;  ///< `validate` s runs (empty if skipped)
+  double rollouts_per_second = 0;               ///< this session's
+  int resumed_from = -1;                        ///< update the run resumed at (-1: fresh)
+};
+
+class TrotLearner {
+ public:
+  /// Throws Error naming the field if an option is invalid or the initial policy is not valid.
+  TrotLearner(std::shared_ptr<const RobotModel> model, PlantParams plant, TrotParams trot, TrotPolicy initial,
+              LearnOptions options);
+
+  /// Learns into `out_dir` (created).  With `resume`, continues from out_dir/checkpoint.json (an
+  /// error if it was written with other settings, naming the first difference); without it, an
+  /// existing checkpoint there is an error (no finished work is overwritten).  `threads` 0 = one
+  /// per core.  `progress`: a bar with the current cost and an ETA on stderr.
+  LearnResult Run(const std::string& out_dir, bool resume, int threads, bool progress = true) const;
+
+  /// Cost of one rollout of `theta` (0: noiseless start; else the start perturbation seed).
+  TrotCost Rollout(const Eigen::VectorXd& theta, uint64_t start_seed, const TrotCostWeights& w,
+                   const TrotCostTerms* fallback, TrotSummary* summary = nullptr) const;
+
+  const TrotParameterSpace& space() const { return space_; }
+  /// Everything that must match for a resume, as JSON.
+  Json Config() const;
+  /// Called after every update (for tests: e.g. to stop a run half-way).  May throw.
+  std::function<void(int update)> after_update;
+
+ private:
+  std::shared_ptr<const RobotModel> model_;
+  PlantParams plant_;
+  TrotParams trot_;
+  TrotPolicy initial_;
+  LearnOptions options_;
+  TrotParameterSpace space_;
+};
+
+/// The files of a finished run: policy.json, learning_curve.csv, impedance.csv, learn.json and,
+/// if gnuplot is installed, learning_curve.png and impedance.png.  Returns the PNGs written.
+std::vector<std::string> WriteLearnOutputs(const std::string& out_dir, const LearnResult& r,
+                                           const TrotParameterSpace& space, const LearnOptions& options,
+                                           const std::string& robot_name);
+
+/// KP/KD of every joint group over the phase, `samples` points in [0, 2 pi].
+struct ImpedanceProfile {
+  std::vector<double> phase;
+  std::array<std::vector<double>, kNumJointGroups> kp, kd;
+};
+ImpedanceProfile SampleImpedance(const GainPolicy& g, int samples = 101);
+/// Mean KP of each joint group over stance [0, 2 pi d) and over swing [2 pi d, 2 pi).
+struct StanceSwingStiffness {
+  std::array<double, kNumJointGroups> stance{}, swing{};
+};
+StanceSwingStiffness MeanStiffness(const GainPolicy& g, double duty);
+
+}  // namespace gaitlab

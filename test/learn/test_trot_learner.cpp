@@ -1,0 +1,258 @@
+// The trot cost and the PI2 trot learner: the cost's algebra against the seed's formulas worked by
+// hand, the parameter vector's round trip, and a smoke run of the whole pipeline on HyQ (the cost
+// decreases; a killed run resumes to exactly the uninterrupted result, with another thread count).
+#include "learn/trot_learner.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "lib/io.h"
+#include "plant/robot_model.h"
+#include "test/expect_error.h"
+
+namespace gaitlab {
+namespace {
+
+using ModelPtr = std::shared_ptr<const RobotModel>;
+
+const ModelPtr& Hyq() {
+  static const ModelPtr m = std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/hyq.urdf"));
+  return m;
+}
+
+TrotPolicy HyqPolicy(double speed) { return DefaultTrotPolicy(*Hyq(), Legs(*Hyq()), speed); }
+
+std::string TempDir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/gaitlab_learn_" + std::to_string(::getpid()) + "_" + name;
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cost
+
+TEST(TrotCost, WeightedTermsFollowTheSeedsFormulas) {
+  TrotCostTerms t;
+  t.speed = 0.2;
+  t.energy = 0.5;
+  t.joint_limits = 0.03;
+  t.torques = 4000;
+  t.pitch_roll = 2e-4;
+  t.fall = 1.5;
+  t.control = 7;
+  TrotCostWeights w;
+  w.speed = 2;
+  w.energy = 3;
+  w.joint_limits = 5;
+  w.torques = 1e-3;
+  w.pitch_roll = 1e3;
+  w.fall = 10;
+  w.cpg0 = 0.25;
+  w.control = 0.1;
+  const TrotCost c = WeighCost(t, w);
+  // phi_wcpg = 0.4 + 1.5 + 0.15 = 2.05; Phi_wcpg = 0.25 + 15 = 15.25; control 0.7
+  EXPECT_DOUBLE_EQ(c.wcpg, 2.05 + 15.25 + 0.7);
+  // phi_gain = 4 + phi_wcpg; Phi_gain = 0.2 + Phi_wcpg
+  EXPECT_DOUBLE_EQ(c.total, 4 + 2.05 + 0.2 + 15.25 + 0.7);
+  EXPECT_DOUBLE_EQ(c.torques, 4.0);
+  EXPECT_DOUBLE_EQ(c.pitch_roll, 0.2);
+}
+
+TEST(TrotCost, NormalisedWeightsMakeEveryInitialTermOne) {
+  TrotCostTerms t;
+  t.speed = 0.14;
+  t.energy = 0.42;
+  t.joint_limits = 0.2;
+  t.torques = 9000;
+  t.pitch_roll = 3e-4;
+  t.control = 28;
+  const TrotCostWeights w = TrotCostWeights::Normalised(t, 10);
+  const TrotCost c = WeighCost(t, w);
+  for (double term : {c.speed, c.energy, c.joint_limits, c.torques, c.pitch_roll, c.control}) EXPECT_NEAR(term, 1, 1e-12);
+  EXPECT_NEAR(c.total, 6, 1e-12);
+  EXPECT_NEAR(w.fall, 60, 1e-12);  // a fall costs ten times the initial total
+  // A term that starts below its floor is weighted by the floor, so it starts below 1.
+  t.speed = 1e-6;
+  const TrotCost c2 = WeighCost(t, TrotCostWeights::Normalised(t, 10));
+  EXPECT_NEAR(c2.speed, 1e-6 / TrotCostFloors{}.speed, 1e-15);
+  // An initial policy that falls cannot normalise.
+  t.fell = true;
+  test_util::ExpectErrorNaming([&] { TrotCostWeights::Normalised(t, 10); }, {"initial policy fell"});
+}
+
+TEST(TrotCost, TermsFromASummaryAreItsSteadyAverages) {
+  TrotSummary s;
+  s.sim_time = 6;
+  s.mean_speed = 0.9;
+  s.distance = 3.6;
+  s.energy = 1000;
+  s.weight = 800;
+  s.cot = 1000 / (800 * 3.6);
+  s.joint_limit_cost = 0.8;
+  s.torque_sq = 40000;
+  s.pitch_roll_var = 1e-4;
+  const TrotCostTerms t = TermsFromSummary(s, 1.0, 6, 2);
+  EXPECT_NEAR(t.speed, 0.1, 1e-12);
+  EXPECT_NEAR(t.energy, 1000 / (800 * 3.6), 1e-12);
+  EXPECT_NEAR(t.joint_limits, 0.2, 1e-12);  // per second of the 4 s steady part
+  EXPECT_NEAR(t.torques, 10000, 1e-9);
+  EXPECT_FALSE(t.fell);
+  EXPECT_EQ(t.fall, 0);
+  // Standing still costs the energy per metre it should have covered.
+  s.distance = 0;
+  s.cot = SimTK::Infinity;
+  EXPECT_NEAR(TermsFromSummary(s, 1.0, 6, 2).energy, 1000 / (800 * 4.0), 1e-12);
+  // A fall at 1 s (no steady part) takes the fallback terms and 1 + the lost fraction.
+  TrotSummary f;
+  f.fell = true;
+  f.sim_time = 1.5;
+  TrotCostTerms fb;
+  fb.speed = 0.3;
+  fb.torques = 77;
+  const TrotCostTerms tf = TermsFromSummary(f, 1.0, 6, 2, &fb);
+  EXPECT_TRUE(tf.fell);
+  EXPECT_NEAR(tf.fall, 1 + 4.5 / 6, 1e-12);
+  EXPECT_EQ(tf.speed, 0.3);
+  EXPECT_EQ(tf.torques, 77);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameter space
+
+TEST(TrotParameterSpace, VectorRoundTripAndBounds) {
+  const TrotPolicy p = HyqPolicy(1.0);
+  const TrotParameterSpace s = TrotParameterSpace::ForPolicy(p, LearnOptions{});
+  ASSERT_EQ(s.size(), 5 + p.gains.FlatSize());
+  EXPECT_EQ(s.names[0], "H");
+  EXPECT_EQ(s.names[4], "V");
+  EXPECT_EQ(s.group_of[4], TrotParameterSpace::kWcpgGroup);
+  EXPECT_EQ(s.group_of[5], TrotParameterSpace::kGainGroup);
+  for (int j = 0; j < s.size(); ++j) {
+    EXPECT_LE(s.lower[j], s.initial[j]) << s.names[j];
+    EXPECT_GE(s.upper[j], s.initial[j]) << s.names[j];
+    EXPECT_GT(s.scale[j], 0) << s.names[j];
+  }
+  Eigen::VectorXd x = s.initial;
+  for (int j = 0; j < s.size(); ++j) x[j] *= 1 + 0.01 * (j % 7);
+  EXPECT_EQ(s.ToVector(s.ToPolicy(x)), x);
+  EXPECT_EQ(s.ToPolicy(s.initial).wcpg.L, p.wcpg.L);
+  // Control cost: 1/2 sum (theta/theta0)^2 over the gains = half their number at the start.
+  EXPECT_NEAR(s.ControlCost(s.initial), 0.5 * p.gains.FlatSize(), 1e-12);
+  Eigen::VectorXd bad = s.initial;
+  bad[3] = std::nan("");
+  test_util::ExpectErrorNaming([&] { s.ToPolicy(bad); }, {"'f'", "not finite"});
+}
+
+TEST(LearnOptions, DefaultsAreValidAndBadValuesAreNamed) {
+  std::string why;
+  EXPECT_TRUE(LearnOptions{}.IsValid(&why)) << why;
+  LearnOptions o;
+  o.reused = 6;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("reused"), std::string::npos);
+  o = LearnOptions{};
+  o.settle = 7;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("settle"), std::string::npos);
+  o = LearnOptions{};
+  o.speed = std::nan("");
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("speed"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rollouts and the learner
+
+LearnOptions SmokeOptions() {
+  LearnOptions o;
+  o.speed = 1.0;
+  o.updates = 4;
+  o.rollouts = 6;
+  o.reused = 3;
+  o.wcpg_updates = 2;
+  o.episode = 3.0;
+  o.settle = 1.5;
+  o.validate = 0;
+  o.snapshot_every = 2;
+  return o;
+}
+
+TEST(TrotLearner, AFallingRolloutIsACostlySampleNotACrash) {
+  const LearnOptions o = SmokeOptions();
+  const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const TrotParameterSpace& s = learner.space();
+  TrotSummary sum0;
+  const TrotCost c0 = learner.Rollout(s.initial, 0, TrotCostWeights{}, nullptr, &sum0);
+  ASSERT_FALSE(c0.raw.fell) << sum0.message;
+  const TrotCostWeights w = TrotCostWeights::Normalised(c0.raw, o.fall_penalty);
+  // Joint stiffness at 1% of the RCF values: the legs fold and the trunk drops.
+  Eigen::VectorXd limp = s.initial;
+  for (int j = TrotParameterSpace::kNumWcpg; j < s.size(); ++j) limp[j] *= 0.01;
+  TrotSummary sum;
+  const TrotCost c = learner.Rollout(limp, 0, w, &c0.raw, &sum);
+  EXPECT_TRUE(c.raw.fell);
+  EXPECT_GE(c.raw.fall, 1.0);
+  EXPECT_GT(c.total, w.fall);
+  EXPECT_GT(c.total, WeighCost(c0.raw, w).total * 5);
+  // Non-finite parameters are a failed sample too.
+  Eigen::VectorXd nan = s.initial;
+  nan[0] = std::nan("");
+  const TrotCost cn = learner.Rollout(nan, 0, w, &c0.raw);
+  EXPECT_TRUE(cn.raw.fell);
+  EXPECT_GT(cn.total, w.fall);
+}
+
+// The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
+// thread gives bit-for-bit the two-thread uninterrupted result.
+TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
+  const LearnOptions o = SmokeOptions();
+  const std::string full_dir = TempDir("full"), cut_dir = TempDir("cut");
+  const TrotLearner full(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const LearnResult a = full.Run(full_dir, false, 2, false);
+  ASSERT_EQ(a.curve.size(), 5u);
+  EXPECT_LT(a.curve.back().cost.total, a.curve.front().cost.total);
+  EXPECT_NEAR(a.curve.front().cost.total, 6.0, 1e-9);  // normalised: six terms of 1 each
+  // WCPG parameters are frozen after wcpg_updates = 2: snapshots at 2 and 4 agree on them.
+  ASSERT_EQ(a.snapshots.count(2), 1u);
+  ASSERT_EQ(a.snapshots.count(4), 1u);
+  for (int j = 0; j < TrotParameterSpace::kNumWcpg; ++j) EXPECT_EQ(a.snapshots.at(2)[j], a.snapshots.at(4)[j]);
+  EXPECT_NE(a.snapshots.at(0)[0], a.snapshots.at(2)[0]);
+
+  TrotLearner cut(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  cut.after_update = [](int u) {
+    if (u == 1) throw Error("simulated kill after update 1");
+  };
+  EXPECT_THROW(cut.Run(cut_dir, false, 1, false), Error);
+  ASSERT_TRUE(FileExists(cut_dir + "/checkpoint.json"));
+  // Without --resume an existing checkpoint is never overwritten.
+  test_util::ExpectErrorNaming([&] { cut.Run(cut_dir, false, 1, false); }, {"checkpoint.json", "--resume"});
+  cut.after_update = nullptr;
+  const LearnResult b = cut.Run(cut_dir, true, 1, false);
+  EXPECT_EQ(b.resumed_from, 2);
+  ASSERT_EQ(b.curve.size(), a.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
+  EXPECT_EQ(full.space().ToVector(a.policy), cut.space().ToVector(b.policy));
+
+  // Outputs: policy.json loads back as the learned policy, with its speed.
+  WriteLearnOutputs(full_dir, a, full.space(), o, "hyq");
+  const TrotPolicy loaded = TrotPolicy::Load(full_dir + "/policy.json", HyqPolicy(1.0));
+  EXPECT_EQ(full.space().ToVector(loaded), full.space().ToVector(a.policy));
+  EXPECT_EQ(Json::parse(ReadFile(full_dir + "/policy.json")).at("speed").get<double>(), 1.0);
+  EXPECT_TRUE(FileExists(full_dir + "/learning_curve.csv"));
+  EXPECT_TRUE(FileExists(full_dir + "/impedance.csv"));
+
+  // Resuming with other settings is refused, naming the setting.
+  LearnOptions other = o;
+  other.rollouts = 8;
+  const TrotLearner changed(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), other);
+  test_util::ExpectErrorNaming([&] { changed.Run(cut_dir, true, 1, false); }, {"other settings", "rollouts"});
+}
+
+}  // namespace
+}  // namespace gaitlab
