@@ -34,6 +34,10 @@ struct RobotArgs {
 std::string DefaultUrdf();
 std::string DataDir();
 
+/// Speeds from "FIRST:LAST:STEP" (LAST included when on the step) or "a,b,c" (m/s, each in
+/// [0, 3], ascending, distinct).  Errors name `option`.
+std::vector<double> ParseSpeedList(const std::string& text, const std::string& option);
+
 /// Prints JSON (pretty) on stdout.
 void PrintJson(const Json& j);
 

@@ -11,6 +11,7 @@
 
 #include "lib/io.h"
 #include "lib/parallel.h"
+#include "lib/plot.h"
 #include "lib/progress.h"
 
 namespace gaitlab {
@@ -639,15 +640,7 @@ std::vector<std::string> WriteLearnOutputs(const std::string& dir, const LearnRe
 
   std::vector<std::string> pngs;
   WriteFileAtomic(dir + "/plots.gp", PlotScript(r, r.policy.wcpg.d));
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    std::fprintf(stderr, "gaitlab: gnuplot not found: plots skipped (script in %s/plots.gp)\n", dir.c_str());
-    return pngs;
-  }
-  const std::string cmd = "cd '" + dir + "' && gnuplot plots.gp 2>plots.log";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "gaitlab: gnuplot failed: see %s/plots.log\n", dir.c_str());
-    return pngs;
-  }
+  if (RunGnuplot(dir + "/plots.gp") != "ok") return pngs;
   pngs = {dir + "/learning_curve.png", dir + "/impedance.png"};
   return pngs;
 }
