@@ -110,7 +110,7 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (!std::isfinite(speed) || speed < 0 || speed > 3) return fail("speed must be in [0, 3] m/s");
   if (updates < 1 || updates > 100000) return fail("updates must be in [1, 100000]");
   if (rollouts < 2 || rollouts > 10000) return fail("rollouts must be in [2, 10000]");
-  if (reused < 0 || 2 * reused > rollouts) return fail("reused must be in [0, rollouts/2]");
+  if (reused < -1 || 2 * reused > rollouts) return fail("reused must be -1 (half) or in [0, rollouts/2]");
   if (wcpg_updates < 1) return fail("wcpg_updates must be >= 1");
   if (!std::isfinite(episode) || episode <= 0 || episode > 1e4) return fail("episode must be in (0, 1e4] s");
   if (!std::isfinite(settle) || settle < 0 || settle >= episode) return fail("settle must be in [0, episode) s");
@@ -323,7 +323,7 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   Pi2Options po;
   po.mode = "episodic";
   po.rollouts = options_.rollouts;
-  po.reused = options_.reused;
+  po.reused = options_.Reused();
   po.reevaluate_reused = true;
   po.updates = options_.updates;
   po.eliteness = options_.eliteness;

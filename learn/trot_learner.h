@@ -54,7 +54,7 @@ struct LearnOptions {
   double speed = 1.0;          ///< m/s, target speed of the policy
   int updates = 50;            ///< PI2 updates
   int rollouts = 10;           ///< rollouts per update, reused ones included
-  int reused = 5;              ///< best rollouts of an update carried into the next (re-evaluated)
+  int reused = -1;             ///< best rollouts of an update carried into the next (re-evaluated); -1: rollouts/2
   int wcpg_updates = 25;       ///< the WCPG set is explored and updated in the first this-many updates
   double episode = 6.0;        ///< s, simulated time of a rollout
   double settle = 2.0;         ///< s, the cost is measured after this
@@ -75,7 +75,7 @@ struct LearnOptions {
     v("speed", speed, "m/s, target speed of the policy");
     v("updates", updates, "PI2 updates");
     v("rollouts", rollouts, "rollouts per update, reused ones included");
-    v("reused", reused, "best rollouts carried into the next update, at most rollouts/2");
+    v("reused", reused, "best rollouts carried into the next update, at most rollouts/2 (-1: rollouts/2)");
     v("wcpg_updates", wcpg_updates, "the WCPG set is explored only in the first this-many updates");
     v("episode", episode, "s, simulated time of one rollout");
     v("settle", settle, "s, the cost is measured after this");
@@ -92,6 +92,8 @@ struct LearnOptions {
     v("validate", validate, "s, final check runs of the learned and the initial policy (0: none)");
   }
   bool IsValid(std::string* why) const;
+  /// `reused` with -1 resolved to rollouts/2.
+  int Reused() const { return reused < 0 ? rollouts / 2 : reused; }
 };
 
 /// The learned parameters as one vector, with scales, bounds and groups (0 = WCPG, 1 = GAIN).

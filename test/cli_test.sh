@@ -63,6 +63,24 @@ if "$G" dynamics --fixed-base --joint lf_kfe_joint=-1.5,0,0 --json | python3 -c 
 import json,sys; d=json.load(sys.stdin); assert len(d['tau'])==12 and abs(d['tau']['lf_kfe_joint'])>0.1"; then
   ok "dynamics"; else bad "dynamics"; fi
 
+# learn: a tiny run writes its outputs; policy.json runs in simulate; an existing checkpoint
+# without --resume is refused; --resume of a finished run gives the same policy
+L="$T/learn"
+if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --threads 2 --out "$L" --quiet --json \
+     --set learn.settle=1.5 --set learn.validate=0 >"$T/learn.json" &&
+   json_has "$T/learn.json" initial_cost final_cost cost_reduction rollouts_per_second &&
+   for f in policy.json learning_curve.csv impedance.csv learn.json checkpoint.json; do [ -s "$L/$f" ] || exit 1; done &&
+   [ "$(wc -l <"$L/learning_curve.csv")" -eq 4 ] &&
+   "$G" simulate --speed 1 --duration 0.5 --params "$L/policy.json" --json >/dev/null; then
+  ok "learn"; else bad "learn"; fi
+expect_error "learn over a checkpoint" "checkpoint.json exists" "$G" learn --speed 1 --updates 2 --out "$L" --quiet
+cp "$L/policy.json" "$T/policy_first.json"
+if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --out "$L" --quiet --resume \
+     --set learn.settle=1.5 --set learn.validate=0 >/dev/null && cmp -s "$L/policy.json" "$T/policy_first.json"; then
+  ok "learn --resume of a finished run"; else bad "learn --resume of a finished run"; fi
+expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 3 --rollouts 4 \
+  --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
+
 # contact rest: total normal force = weight (0.5%)
 if "$G" contact rest --json >"$T/rest.json" && json_has "$T/rest.json" weight total_normal_force feet settled &&
    python3 -c "
