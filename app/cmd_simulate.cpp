@@ -1,17 +1,18 @@
-// gaitlab simulate: one trot run with the default (RCF) or a learned policy.
+// gaitlab simulate: one trot run with the default (RCF) policy, a learned one, or a gait table's.
 #include <cstdio>
 #include <memory>
 
 #include "app/commands.h"
 #include "app/common.h"
 #include "gait/trot_sim.h"
+#include "learn/gait_table.h"
 
 namespace gaitlab::app {
 
 void RegisterSimulate(CLI::App& root) {
   struct Args : RobotArgs {
     double speed = 1.0, duration = 10.0;
-    std::string params_file, out;
+    std::string params_file, table_file, out;
     uint64_t seed = 0;
     std::vector<double> push;
   };
@@ -21,6 +22,7 @@ void RegisterSimulate(CLI::App& root) {
   cmd->add_option("--speed", args->speed, "commanded speed (m/s)")->capture_default_str()->check(CLI::Range(0.0, 3.0));
   cmd->add_option("--duration", args->duration, "simulated time (s)")->capture_default_str()->check(CLI::Range(0.01, 1e5));
   cmd->add_option("--params", args->params_file, "policy JSON (e.g. policy.json from gaitlab learn)");
+  cmd->add_option("--table", args->table_file, "gait table JSON (gaitlab fit --table-json): the policy at --speed");
   cmd->add_option("--seed", args->seed, "0 = exact start; otherwise a small random joint perturbation");
   cmd->add_option("--out", args->out, "trajectory CSV");
   cmd->add_option("--push", args->push, "T,Fx,Fy,DUR: push the trunk with (Fx,Fy) N from T s for DUR s")
@@ -30,7 +32,10 @@ void RegisterSimulate(CLI::App& root) {
     auto model = args->LoadModel();
     const Legs legs(*model);
     TrotPolicy policy = DefaultTrotPolicy(*model, legs, args->speed);
+    Require(args->params_file.empty() || args->table_file.empty(),
+            "--params and --table are mutually exclusive (a policy file or a gait table)");
     if (!args->params_file.empty()) policy = TrotPolicy::Load(args->params_file, policy);
+    if (!args->table_file.empty()) policy = PolicyFromTable(args->table_file, args->speed);
     TrotParams trot;
     ConfigSet set;
     set.Bind("trot", &trot);

@@ -9,4 +9,5 @@ void RegisterContact(CLI::App& root);
 void RegisterDynamics(CLI::App& root);
 void RegisterBench(CLI::App& root);
 void RegisterSimulate(CLI::App& root);
+void RegisterFit(CLI::App& root);
 }  // namespace gaitlab::app

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   gaitlab::app::RegisterDynamics(root);
   gaitlab::app::RegisterBench(root);
   gaitlab::app::RegisterSimulate(root);
+  gaitlab::app::RegisterFit(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

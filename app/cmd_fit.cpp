@@ -1,0 +1,85 @@
+// gaitlab fit: the speed model over policies learned at several speeds, its gait table and plots.
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/common.h"
+#include "learn/gait_table.h"
+#include "learn/speed_model.h"
+
+namespace gaitlab::app {
+namespace {
+
+// Single-quotes a path for /bin/sh.
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+void RegisterFit(CLI::App& root) {
+  struct Args {
+    std::string policies, out, table_json, table_csv, plots, config;
+    std::vector<std::string> sets;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = root.add_subcommand(
+      "fit", "fit the speed model (one GP per parameter group) to learned policies; write model and gait table");
+  cmd->add_option("--policies", args->policies, "folder of learned policies: DIR/*/policy.json, DIR/*.json with 'speed'")
+      ->required();
+  cmd->add_option("--out", args->out, "model JSON to write")->required();
+  cmd->add_option("--table-json", args->table_json, "gait table JSON to write (for simulate --table)");
+  cmd->add_option("--table-csv", args->table_csv, "gait table CSV to write");
+  cmd->add_option("--plots", args->plots, "folder for gnuplot data, script and PNGs (KFE stiffness surface, WCPG vs speed)");
+  cmd->add_option("--config", args->config, "options file (JSON/YAML) with groups speed_model, gp_wcpg, gp_kp, gp_kd, gp_trunk");
+  cmd->add_option("--set", args->sets, "group.field=value, e.g. speed_model.grid_max=2.5 or gp_kp.restarts=8");
+  cmd->add_flag("--json", args->json, "print the fit summary as JSON");
+  cmd->callback([args] {
+    SpeedModelOptions options;
+    ConfigSet set;
+    set.Bind("speed_model", &options);
+    for (int g = 0; g < kNumSpeedGroups; ++g) set.Bind(std::string("gp_") + SpeedGroupName(g), &options.gp(g));
+    if (!args->config.empty()) set.LoadFile(args->config);
+    set.ApplySets(args->sets);
+    RequireValid(options, "invalid speed-model options");
+
+    const std::vector<LearnedPolicy> policies = LoadLearnedPolicies(args->policies);
+    const SpeedModel model = SpeedModel::Fit(policies, options);
+    model.Save(args->out);
+    WriteGaitTable(model, args->table_json, args->table_csv);
+    std::string plots_note;
+    if (!args->plots.empty()) {
+      const std::string script = WriteGaitTablePlotFiles(GaitTableJson(model), args->plots);
+      if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+        std::fprintf(stderr, "gaitlab: warning: gnuplot not found; data and %s written, no PNGs\n", script.c_str());
+        plots_note = "gnuplot not found";
+      } else if (std::system(("cd " + ShellQuote(args->plots) + " && gnuplot gait_table.gp 1>&2").c_str()) != 0) {
+        std::fprintf(stderr, "gaitlab: warning: gnuplot failed on %s\n", script.c_str());
+        plots_note = "gnuplot failed";
+      } else {
+        plots_note = "ok";
+      }
+    }
+    const SpeedModelSummary summary = model.Summary();
+    if (args->json) {
+      Json j = summary.ToJson();
+      j["model"] = args->out;
+      j["sources"] = model.sources();
+      if (!args->table_json.empty()) j["table_json"] = args->table_json;
+      if (!args->table_csv.empty()) j["table_csv"] = args->table_csv;
+      if (!args->plots.empty()) j["plots"] = Json{{"dir", args->plots}, {"status", plots_note}};
+      return PrintJson(j);
+    }
+    std::printf("%s", summary.Report().c_str());
+    std::printf("\nmodel: %s\n", args->out.c_str());
+    if (!args->table_json.empty()) std::printf("gait table: %s\n", args->table_json.c_str());
+    if (!args->table_csv.empty()) std::printf("gait table CSV: %s\n", args->table_csv.c_str());
+    if (!args->plots.empty()) std::printf("plots: %s (%s)\n", args->plots.c_str(), plots_note.c_str());
+  });
+}
+
+}  // namespace gaitlab::app

@@ -1,0 +1,56 @@
+// Gait table: a SpeedModel sampled on a speed grid, for the controller and for plots.
+//
+// The model is sampled on the grid grid_min, grid_min + grid_step, ... <= grid_max (speeds rounded to
+// 1e-9 m/s, so 0.3 is the double 0.3).  JSON layout (format "gaitlab-gait-table", version 1):
+//   {"format", "version",
+//    "speeds": [grid], "learned_speeds": [...], "parameters": [ParameterNames()],
+//    "fixed": {"wcpg": {fixed WCPG fields}, "n_bases": N, "intersection": ι},
+//    "rows": [{"speed", "extrapolated": bool, "clamped": [names],
+//              "wcpg":  {"H": {"mean", "sd"}, ... "V": {...}},
+//              "gains": {"kp_haa": {"mean": [N], "sd": [N]}, ... "kd_kfe": {...},
+//                        "kp_roll": {"mean", "sd"}, ... "kd_pitch": {...}},
+//              "profiles": {"kp_haa": {"phase": [rad], "mean": [...], "sd": [...]}, ... "kd_kfe"}}],
+//    "learned": [{"speed", "source", "values": [ParameterNames() order],
+//                 "profiles": {"kp_haa": [...], ...}}]}
+// Means are the clamped means (what runs); sds the GP's; profile sd as in learn/speed_model.h.
+// CSV: header "speed,extrapolated,H,H_sd,L,L_sd,...,kd_pitch,kd_pitch_sd,clamped", one row per grid
+// speed, extrapolated 0/1, clamped the clamped names joined by ';'.
+//
+// Between grid speeds PolicyFromTable interpolates every parameter linearly.  The clamped
+// parameters stay valid under interpolation (a convex combination of duties in [min_duty,
+// max_duty] is in it, of non-negative gains non-negative), so any speed on the grid gives a
+// runnable policy; at 0.05 m/s spacing the interpolation error is far below the GP's sd.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "gait/trot_policy.h"
+#include "learn/speed_model.h"
+#include "lib/config.h"
+
+namespace gaitlab {
+
+/// The grid speeds of the options (m/s, rounded to 1e-9).  Throws Error unless options are valid.
+std::vector<double> GaitTableSpeeds(const SpeedModelOptions& options);
+
+/// The table as JSON (see above).
+Json GaitTableJson(const SpeedModel& model);
+/// The table as CSV text (see above).
+std::string GaitTableCsv(const SpeedModel& model);
+/// Writes either or both (empty path: skipped), atomically.
+void WriteGaitTable(const SpeedModel& model, const std::string& json_path, const std::string& csv_path);
+
+/// The policy at `speed` from a gait table: every parameter interpolated linearly between the two
+/// grid rows around it (a grid speed, within 1e-9 m/s, gives its row exactly).  Throws Error naming
+/// the speed and the grid if it lies outside the grid, and naming `source` for a malformed table.
+TrotPolicy PolicyFromTable(const Json& table, double speed, const std::string& source = "gait table");
+TrotPolicy PolicyFromTable(const std::string& path, double speed);
+
+/// Writes gnuplot data files and a script `gait_table.gp` into `dir` for (a) kp_kfe_surface.png:
+/// the KFE stiffness over normalised phase [0, 1] x speed with the learned profiles drawn on it, and
+/// (b) wcpg_vs_speed.png: mean ± 2 sd of H, L, d, f, V over speed with the learned values.  Run
+/// `gnuplot gait_table.gp` in `dir` to draw them.  Returns the script's path.
+std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir);
+
+}  // namespace gaitlab

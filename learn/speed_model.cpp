@@ -1,0 +1,513 @@
+// Speed model: loading learned policies, the four group GPs, clamped predictions, fit summary, JSON.
+#include "learn/speed_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "lib/io.h"
+
+namespace gaitlab {
+namespace {
+
+constexpr const char* kFormat = "gaitlab-speed-model";
+constexpr int kVersion = 1;
+constexpr const char* kLearnedWcpg[] = {"H", "L", "d", "f", "V"};
+constexpr int kNumLearnedWcpg = 5;
+constexpr double kSameSpeed = 1e-9;  // m/s: two learned speeds closer than this are the same speed
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// First parameter index of each group for N bases (size kNumSpeedGroups + 1).
+std::vector<int> GroupBegin(int n_bases) {
+  return {0, kNumLearnedWcpg, kNumLearnedWcpg + 3 * n_bases, kNumLearnedWcpg + 6 * n_bases,
+          kNumLearnedWcpg + 6 * n_bases + 4};
+}
+
+// The regressed values of a policy, SpeedParameterNames() order.
+std::vector<double> Values(const TrotPolicy& p) {
+  std::vector<double> v = {p.wcpg.H, p.wcpg.L, p.wcpg.d, p.wcpg.f, p.wcpg.V};
+  const std::vector<double> g = p.gains.Flatten();
+  v.insert(v.end(), g.begin(), g.end());
+  return v;
+}
+
+// Every WcpgParams field but the learned five.
+Json FixedWcpg(const WcpgParams& w) {
+  Json j = ToJson(w);
+  for (const char* name : kLearnedWcpg) j.erase(name);
+  return j;
+}
+
+// A read of a model file that names the source and the field on every failure.
+struct Reader {
+  std::string where;
+  const Json& At(const Json& j, const std::string& key) const {
+    Require(j.is_object() && j.contains(key), where + ": '" + key + "' is missing");
+    return j.at(key);
+  }
+  double Number(const Json& j, const std::string& key) const {
+    const Json& v = At(j, key);
+    Require(v.is_number() && std::isfinite(v.get<double>()), where + ": '" + key + "' must be a finite number");
+    return v.get<double>();
+  }
+  std::vector<double> Numbers(const Json& j, const std::string& key) const {
+    const Json& v = At(j, key);
+    Require(v.is_array(), where + ": '" + key + "' must be a list of numbers");
+    std::vector<double> out;
+    for (const Json& x : v) {
+      Require(x.is_number() && std::isfinite(x.get<double>()), where + ": '" + key + "' must hold finite numbers");
+      out.push_back(x.get<double>());
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+const char* SpeedGroupName(int group) {
+  static const char* const kNames[kNumSpeedGroups] = {"wcpg", "kp", "kd", "trunk"};
+  Require(group >= 0 && group < kNumSpeedGroups, "no speed-model group " + std::to_string(group));
+  return kNames[group];
+}
+
+std::vector<std::string> SpeedParameterNames(int n_bases) {
+  std::vector<std::string> names(std::begin(kLearnedWcpg), std::end(kLearnedWcpg));
+  const std::vector<std::string> gains = GainPolicy::RcfDefaults(0.4, n_bases).FlatNames();
+  names.insert(names.end(), gains.begin(), gains.end());
+  return names;
+}
+
+TrotPolicy PolicyFromValues(const std::vector<double>& values, const Json& fixed_wcpg, int n_bases,
+                            double intersection, const std::string& source) {
+  Require(n_bases >= 2, source + ": n_bases must be >= 2 (got " + std::to_string(n_bases) + ")");
+  const int expected = GroupBegin(n_bases).back();
+  Require(static_cast<int>(values.size()) == expected,
+          source + ": " + std::to_string(values.size()) + " parameter values for " + std::to_string(n_bases) +
+              " bases (expected " + std::to_string(expected) + ")");
+  TrotPolicy p;
+  try {
+    FromJson(fixed_wcpg, "wcpg", &p.wcpg);
+    p.wcpg.H = values[0];
+    p.wcpg.L = values[1];
+    p.wcpg.d = values[2];
+    p.wcpg.f = values[3];
+    p.wcpg.V = values[4];
+    p.wcpg.Validate();
+    p.gains = GainPolicy::RcfDefaults(0.4, n_bases, intersection);
+    p.gains.Unflatten(std::vector<double>(values.begin() + kNumLearnedWcpg, values.end()));
+    RequireValid(p.gains, "gains");
+  } catch (const Error& e) {
+    throw Error(source + ": " + e.what());
+  }
+  return p;
+}
+
+// ---- loading and validating the learned policies ----
+
+void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
+  Require(policies.size() >= 2, "the speed model needs policies learned at >= 2 speeds, got " +
+                                    std::to_string(policies.size()) +
+                                    (policies.empty() ? "" : " (" + policies[0].source + ")"));
+  const LearnedPolicy& first = policies[0];
+  const Json first_fixed = FixedWcpg(first.policy.wcpg);
+  const std::vector<std::string> first_names = first.policy.gains.FlatNames();
+  for (const LearnedPolicy& lp : policies) {
+    const std::string& src = lp.source;
+    Require(std::isfinite(lp.speed) && lp.speed >= 0,
+            src + ": speed must be a finite number >= 0 m/s (got " + Num(lp.speed) + ")");
+    const std::vector<double> values = Values(lp.policy);
+    const std::vector<std::string> names = SpeedParameterNames(lp.policy.gains.n_bases());
+    for (size_t k = 0; k < values.size(); ++k) {
+      Require(std::isfinite(values[k]), src + ": parameter '" + names[k] + "' is not finite (" + Num(values[k]) + ")");
+    }
+    std::string why;
+    Require(lp.policy.wcpg.IsValid(&why), src + ": invalid wcpg: " + why);
+    Require(lp.policy.gains.IsValid(&why), src + ": invalid gains: " + why);
+    if (&lp == &first) continue;
+    const std::string pair = first.source + " and " + src;
+    Require(lp.policy.gains.n_bases() == first.policy.gains.n_bases() && lp.policy.gains.FlatNames() == first_names,
+            "mismatched parameter sets: " + first.source + " has " + std::to_string(first.policy.gains.n_bases()) +
+                " Von Mises bases per gain, " + src + " has " + std::to_string(lp.policy.gains.n_bases()));
+    Require(lp.policy.gains.kp[0].intersection() == first.policy.gains.kp[0].intersection(),
+            "mismatched parameter sets: " + pair + " use different Von Mises basis widths");
+    const Json fixed = FixedWcpg(lp.policy.wcpg);
+    for (auto it = first_fixed.begin(); it != first_fixed.end(); ++it) {
+      Require(fixed.contains(it.key()) && fixed.at(it.key()) == it.value(),
+              "mismatched parameter sets: " + pair + " differ in wcpg." + it.key() + " (" + it.value().dump() +
+                  " vs " + (fixed.contains(it.key()) ? fixed.at(it.key()).dump() : "missing") +
+                  "); only H, L, d, f, V may change with speed");
+    }
+  }
+  std::vector<const LearnedPolicy*> sorted;
+  for (const LearnedPolicy& lp : policies) sorted.push_back(&lp);
+  std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->speed < b->speed; });
+  for (size_t i = 1; i < sorted.size(); ++i) {
+    Require(sorted[i]->speed - sorted[i - 1]->speed > kSameSpeed,
+            "duplicate speed " + Num(sorted[i]->speed) + " m/s: " + sorted[i - 1]->source + " and " +
+                sorted[i]->source);
+  }
+}
+
+std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  Require(fs::is_directory(dir, ec), dir + ": not a directory of learned policies");
+  // (path, required): DIR/*/policy.json must be policies; DIR/*.json may be something else.
+  std::vector<std::pair<std::string, bool>> candidates;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const fs::path nested = e.path() / "policy.json";
+    if (e.is_directory() && fs::is_regular_file(nested)) candidates.emplace_back(nested.string(), true);
+    if (e.is_regular_file() && e.path().extension() == ".json") candidates.emplace_back(e.path().string(), false);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<LearnedPolicy> out;
+  for (const auto& [path, required] : candidates) {
+    Json j;
+    try {
+      j = Json::parse(ReadFile(path));
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path + ": " + e.what());
+    }
+    const bool is_policy = j.is_object() && j.contains("wcpg") && j.contains("gains");
+    if (!is_policy) {
+      Require(!required, path + ": not a policy (an object with 'wcpg' and 'gains')");
+      continue;
+    }
+    Require(j.contains("speed"), path + ": no top-level 'speed' (m/s, the speed the policy was learned for)");
+    Require(j["speed"].is_number(), path + ": 'speed' must be a number (m/s), got " + j["speed"].dump());
+    LearnedPolicy lp;
+    lp.speed = j["speed"].get<double>();
+    lp.source = path;
+    try {
+      lp.policy.FromJsonValue(j, path);
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      throw Error(what.rfind(path, 0) == 0 ? what : path + ": " + what);
+    }
+    out.push_back(std::move(lp));
+  }
+  Require(out.size() >= 2, dir + ": the speed model needs policies learned at >= 2 speeds, found " +
+                               std::to_string(out.size()) + " (DIR/*/policy.json or DIR/*.json with a 'speed')");
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.speed < b.speed; });
+  ValidateLearnedPolicies(out);
+  return out;
+}
+
+// ---- options ----
+
+const GpOptions& SpeedModelOptions::gp(int group) const {
+  return const_cast<SpeedModelOptions*>(this)->gp(group);
+}
+
+GpOptions& SpeedModelOptions::gp(int group) {
+  switch (group) {
+    case kGroupWcpg: return wcpg_gp;
+    case kGroupKp: return kp_gp;
+    case kGroupKd: return kd_gp;
+    case kGroupTrunk: return trunk_gp;
+  }
+  throw Error("no speed-model group " + std::to_string(group));
+}
+
+bool SpeedModelOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    std::string gp_why;
+    if (!gp(g).IsValid(&gp_why)) return fail(std::string("gp_") + SpeedGroupName(g) + ": " + gp_why);
+  }
+  if (!std::isfinite(grid_min) || grid_min < 0) return fail("grid_min must be >= 0 m/s (got " + Num(grid_min) + ")");
+  if (!std::isfinite(grid_max) || grid_max < grid_min) {
+    return fail("grid_max must be >= grid_min (got " + Num(grid_max) + ")");
+  }
+  if (!std::isfinite(grid_step) || grid_step <= 0) return fail("grid_step must be > 0 m/s (got " + Num(grid_step) + ")");
+  if ((grid_max - grid_min) / grid_step > 1e5) return fail("grid_step gives more than 1e5 grid speeds");
+  if (phase_samples < 2 || phase_samples > 100000) {
+    return fail("phase_samples must be in [2, 100000] (got " + std::to_string(phase_samples) + ")");
+  }
+  if (!(min_duty > 0 && min_duty < 1)) return fail("min_duty must be in (0, 1) (got " + Num(min_duty) + ")");
+  if (!(max_duty > min_duty && max_duty < 1)) {
+    return fail("max_duty must be in (min_duty, 1) (got " + Num(max_duty) + ")");
+  }
+  if (!(std::isfinite(min_step_height) && min_step_height > 0)) {
+    return fail("min_step_height must be > 0 m (got " + Num(min_step_height) + ")");
+  }
+  if (!(std::isfinite(min_frequency) && min_frequency > 0)) {
+    return fail("min_frequency must be > 0 Hz (got " + Num(min_frequency) + ")");
+  }
+  return true;
+}
+
+// ---- the model ----
+
+SpeedModel SpeedModel::Fit(const std::vector<LearnedPolicy>& policies, const SpeedModelOptions& options) {
+  RequireValid(options, "invalid SpeedModelOptions");
+  ValidateLearnedPolicies(policies);
+  std::vector<const LearnedPolicy*> sorted;
+  for (const LearnedPolicy& lp : policies) sorted.push_back(&lp);
+  std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->speed < b->speed; });
+
+  SpeedModel m;
+  m.options_ = options;
+  m.n_bases_ = sorted[0]->policy.gains.n_bases();
+  m.intersection_ = sorted[0]->policy.gains.kp[0].intersection();
+  m.fixed_wcpg_ = FixedWcpg(sorted[0]->policy.wcpg);
+  m.names_ = SpeedParameterNames(m.n_bases_);
+  m.group_begin_ = GroupBegin(m.n_bases_);
+  for (const LearnedPolicy* lp : sorted) {
+    m.speeds_.push_back(lp->speed);
+    m.sources_.push_back(lp->source);
+    m.values_.push_back(Values(lp->policy));
+  }
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    GpData data;
+    data.inputs = m.speeds_;
+    const int b = m.group_begin_[g], e = m.group_begin_[g + 1];
+    data.output_names.assign(m.names_.begin() + b, m.names_.begin() + e);
+    for (const auto& row : m.values_) data.targets.emplace_back(row.begin() + b, row.begin() + e);
+    m.gps_.push_back(GaussianProcess::Fit(data, options.gp(g)));
+  }
+  return m;
+}
+
+SpeedGroup SpeedModel::GroupOf(int parameter) const {
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    if (parameter < group_begin_[g + 1]) return static_cast<SpeedGroup>(g);
+  }
+  throw Error("no regressed parameter " + std::to_string(parameter));
+}
+
+TrotPolicy SpeedModel::MakePolicy(const std::vector<double>& values) const {
+  return PolicyFromValues(values, fixed_wcpg_, n_bases_, intersection_, "speed model");
+}
+
+SpeedPrediction SpeedModel::PredictDetail(double speed) const {
+  Require(!gps_.empty(), "SpeedModel::Predict on an empty model");
+  Require(std::isfinite(speed), "speed model: cannot predict at speed " + Num(speed));
+  SpeedPrediction p;
+  p.speed = speed;
+  p.extrapolated = Extrapolates(speed);
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    const GpPrediction gp = gps_[g].Predict(speed);
+    for (Eigen::Index d = 0; d < gp.mean.size(); ++d) {
+      p.raw_mean.push_back(gp.mean[d]);
+      p.sd.push_back(std::sqrt(std::max(0.0, gp.variance[d])));
+    }
+  }
+  p.mean = p.raw_mean;
+  auto clamp = [&p, this](int k, double lo, double hi) {
+    const double c = std::min(std::max(p.mean[k], lo), hi);
+    if (c != p.mean[k]) p.clamped.push_back(names_[k]);
+    p.mean[k] = c;
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  clamp(0, options_.min_step_height, kInf);             // H
+  clamp(2, options_.min_duty, options_.max_duty);       // d
+  clamp(3, options_.min_frequency, kInf);               // f
+  for (int k = kNumLearnedWcpg; k < static_cast<int>(p.mean.size()); ++k) clamp(k, 0.0, kInf);  // gains
+  p.policy = MakePolicy(p.mean);
+  return p;
+}
+
+TrotPolicy SpeedModel::Predict(double speed, SpeedPrediction* detail) const {
+  SpeedPrediction p = PredictDetail(speed);
+  TrotPolicy policy = p.policy;
+  if (detail) *detail = std::move(p);
+  return policy;
+}
+
+SpeedModelSummary SpeedModel::Summary() const {
+  Require(!gps_.empty(), "SpeedModel::Summary on an empty model");
+  SpeedModelSummary s;
+  s.speeds = speeds_;
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    const GaussianProcess& gp = gps_[g];
+    SpeedGroupSummary gs;
+    gs.group = SpeedGroupName(g);
+    gs.outputs = gp.num_outputs();
+    bool first = true;
+    for (const GpFitSummary& o : gp.summaries()) {
+      if (o.constant_target) {
+        ++gs.constant_outputs;
+        continue;
+      }
+      if (first) {
+        gs.hyperparameters = o.hyperparameters;
+        gs.termination_type = o.termination_type;
+        gs.iterations = o.iterations;
+        first = false;
+      }
+      gs.log_marginal_likelihood += o.log_marginal_likelihood;
+      gs.gradient_check_error = std::max(gs.gradient_check_error, o.gradient_check_error);
+    }
+    s.groups.push_back(gs);
+
+    const GpLooResult loo = gp.LeaveOneOut();
+    for (int d = 0; d < gp.num_outputs(); ++d) {
+      SpeedParameterLoo p;
+      p.name = gp.output_names()[d];
+      p.group = gs.group;
+      p.min = gp.targets().col(d).minCoeff();
+      p.max = gp.targets().col(d).maxCoeff();
+      p.rmse = loo.rmse[d];
+      p.max_abs = loo.residual.col(d).cwiseAbs().maxCoeff();
+      p.relative = p.max > p.min ? p.rmse / (p.max - p.min) : 0.0;
+      p.mean_squared_z = loo.mean_squared_z[d];
+      s.parameters.push_back(p);
+    }
+  }
+  return s;
+}
+
+std::string SpeedModelSummary::Report() const {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "speed model over %zu learned speeds (%.3g to %.3g m/s)\n", speeds.size(),
+                speeds.front(), speeds.back());
+  out += line;
+  out += "\ngroup  outputs  constant  length scale (m/s)  sf2       sn2       LML        grad err  Ceres\n";
+  for (const SpeedGroupSummary& g : groups) {
+    std::snprintf(line, sizeof line, "%-6s %7d  %8d  %18.4g  %-8.3g  %-8.3g  %-9.4g  %-8.1e  %s (%d it)\n",
+                  g.group.c_str(), g.outputs, g.constant_outputs, g.hyperparameters.length_scale,
+                  g.hyperparameters.signal_variance, g.hyperparameters.noise_variance, g.log_marginal_likelihood,
+                  g.gradient_check_error, g.termination_type.empty() ? "-" : g.termination_type.c_str(),
+                  g.iterations);
+    out += line;
+  }
+  out += "\nleave-one-speed-out error (each learned speed predicted from the others)\n";
+  out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2\n";
+  for (const SpeedParameterLoo& p : parameters) {
+    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.1f%%  %-11.4g  %.3g\n",
+                  p.name.c_str(), p.group.c_str(), p.min, p.max, p.rmse, 100 * p.relative, p.max_abs,
+                  p.mean_squared_z);
+    out += line;
+  }
+  return out;
+}
+
+Json SpeedModelSummary::ToJson() const {
+  Json groups_j = Json::array();
+  for (const SpeedGroupSummary& g : groups) {
+    groups_j.push_back(Json{{"group", g.group},
+                            {"outputs", g.outputs},
+                            {"constant_outputs", g.constant_outputs},
+                            {"length_scale", g.hyperparameters.length_scale},
+                            {"signal_variance", g.hyperparameters.signal_variance},
+                            {"noise_variance", g.hyperparameters.noise_variance},
+                            {"log_marginal_likelihood", g.log_marginal_likelihood},
+                            {"gradient_check_error", g.gradient_check_error},
+                            {"termination_type", g.termination_type},
+                            {"iterations", g.iterations}});
+  }
+  Json params_j = Json::array();
+  for (const SpeedParameterLoo& p : parameters) {
+    params_j.push_back(Json{{"name", p.name},
+                            {"group", p.group},
+                            {"min", p.min},
+                            {"max", p.max},
+                            {"loo_rmse", p.rmse},
+                            {"loo_max_abs", p.max_abs},
+                            {"loo_relative", p.relative},
+                            {"loo_mean_squared_z", p.mean_squared_z}});
+  }
+  return Json{{"learned_speeds", speeds}, {"groups", groups_j}, {"parameters", params_j}};
+}
+
+// ---- JSON ----
+
+Json SpeedModel::ToJson() const {
+  Require(!gps_.empty(), "SpeedModel::ToJson on an empty model");
+  Json learned = Json::array();
+  for (size_t i = 0; i < speeds_.size(); ++i) {
+    learned.push_back(Json{{"speed", speeds_[i]}, {"source", sources_[i]}, {"values", values_[i]}});
+  }
+  Json groups = Json::object();
+  for (int g = 0; g < kNumSpeedGroups; ++g) groups[SpeedGroupName(g)] = gps_[g].ToJson();
+  return Json{{"format", kFormat},
+              {"version", kVersion},
+              {"options", gaitlab::ToJson(options_)},
+              {"parameters", names_},
+              {"fixed", Json{{"wcpg", fixed_wcpg_}, {"n_bases", n_bases_}, {"intersection", intersection_}}},
+              {"learned", learned},
+              {"groups", groups}};
+}
+
+SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
+  const Reader r{source};
+  try {
+    Require(j.is_object() && j.value("format", "") == std::string(kFormat),
+            source + ": not a speed model (format '" + kFormat + "')");
+    Require(r.At(j, "version") == kVersion, source + ": speed model version " + r.At(j, "version").dump() +
+                                                " is not supported (expected " + std::to_string(kVersion) + ")");
+    SpeedModel m;
+    gaitlab::FromJson(r.At(j, "options"), "options", &m.options_);
+    const Json& fixed = r.At(j, "fixed");
+    const Json& n = r.At(fixed, "n_bases");
+    Require(n.is_number_integer() && n.get<int>() >= 2, source + ": fixed.n_bases must be an integer >= 2");
+    m.n_bases_ = n.get<int>();
+    m.intersection_ = r.Number(fixed, "intersection");
+    m.fixed_wcpg_ = r.At(fixed, "wcpg");
+    m.names_ = SpeedParameterNames(m.n_bases_);
+    m.group_begin_ = GroupBegin(m.n_bases_);
+    Require(r.At(j, "parameters") == Json(m.names_),
+            source + ": 'parameters' do not match the regressed parameters of " + std::to_string(m.n_bases_) + " bases");
+    const Json& learned = r.At(j, "learned");
+    Require(learned.is_array() && learned.size() >= 2, source + ": 'learned' must list >= 2 learned speeds");
+    for (const Json& l : learned) {
+      m.speeds_.push_back(r.Number(l, "speed"));
+      const Json& src = r.At(l, "source");
+      Require(src.is_string(), source + ": learned source must be a string");
+      m.sources_.push_back(src.get<std::string>());
+      m.values_.push_back(r.Numbers(l, "values"));
+      Require(m.values_.back().size() == m.names_.size(), source + ": learned values have the wrong length");
+      Require(m.speeds_.size() < 2 || m.speeds_[m.speeds_.size() - 2] < m.speeds_.back(),
+              source + ": learned speeds must be ascending");
+    }
+    const Json& groups = r.At(j, "groups");
+    for (int g = 0; g < kNumSpeedGroups; ++g) {
+      const std::string name = SpeedGroupName(g);
+      m.gps_.push_back(GaussianProcess::FromJson(r.At(groups, name), source + ": groups." + name));
+      const GaussianProcess& gp = m.gps_.back();
+      const std::vector<std::string> expected(m.names_.begin() + m.group_begin_[g],
+                                              m.names_.begin() + m.group_begin_[g + 1]);
+      Require(gp.output_names() == expected, source + ": groups." + name + " has the wrong outputs");
+      Require(gp.num_inputs() == static_cast<int>(m.speeds_.size()),
+              source + ": groups." + name + " was fitted on other speeds than 'learned'");
+      for (int i = 0; i < gp.num_inputs(); ++i) {
+        Require(gp.inputs()[i] == m.speeds_[i], source + ": groups." + name + " was fitted on other speeds");
+      }
+      m.options_.gp(g) = gp.options();
+    }
+    m.MakePolicy(m.values_[0]);  // the fixed fields and basis make a valid policy
+    return m;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(source + ": " + e.what());
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    throw Error(what.rfind(source, 0) == 0 ? what : source + ": " + what);
+  }
+}
+
+void SpeedModel::Save(const std::string& path) const { WriteFileAtomic(path, ToJson().dump(1) + "\n"); }
+
+SpeedModel SpeedModel::Load(const std::string& path) {
+  Json j;
+  try {
+    j = Json::parse(ReadFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": " + e.what());
+  }
+  return FromJson(j, path);
+}
+
+}  // namespace gaitlab

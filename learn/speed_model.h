@@ -1,0 +1,232 @@
+// Speed model: trot policies learned at a few speeds, generalised to every speed by Gaussian-process
+// regression of each learned parameter on speed (Pontón et al. 2014, §IV, Fig. 6), and the gait
+// table that samples it on a speed grid.
+//
+// Inputs.  One TrotPolicy per learned speed (LoadLearnedPolicies).  Only the learned parameters are
+// regressed: the WCPG set {H, L, d, f, V} and the GAIN set (GainPolicy::Flatten(): 3N stiffness
+// weights, 3N damping weights and the four trunk gains).  Everything else in WcpgParams (gait,
+// k_coup, alpha, substeps, ...) and the Von Mises basis (N, ι) must be the same in every policy and
+// is copied into every prediction: regressing a constant the learner never touched would only add
+// noise, and a set of policies that disagree on it was not learned under one setting.
+//
+// Groups.  Four GaussianProcess objects, each with one set of hyperparameters (l, sf2, sn2) shared
+// by its outputs (see learn/gp.h for why sharing is the better choice with 6-8 speeds):
+//   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  All five follow the speed through
+//             the same mechanics (L ≈ V d / f, and the RCF schedules of H, d, f are piecewise
+//             linear in speed), so they bend with speed on the same scale.
+//   * "kp"    the 3N stiffness weights: N neighbouring samples over phase of three joint
+//             stiffness profiles.  Neighbouring weights describe one smooth profile, so they
+//             change with speed together; they share units (Nm/rad) and the learner's exploration.
+//   * "kd"    the 3N damping weights, for the same reasons, kept apart from "kp" because damping
+//             is tuned on a different scale (Nm s/rad, 10-40x smaller) and trades off against
+//             stiffness, so its speed dependence need not follow the stiffness's.
+//   * "trunk" {kp_roll, kd_roll, kp_pitch, kd_pitch}: a different controller (trunk attitude, not
+//             joints), without a phase, whose needs grow with the trunk's angular excursions.
+// Each output is standardised by its own mean and spread before the shared fit, so the groups pool
+// shapes of the speed dependence, not magnitudes.  If one parameter clearly varies faster with
+// speed than the rest of its group (the fit summary's leave-one-speed-out error flags it), give it
+// its own group rather than fitting every parameter alone.
+//
+// Predictions are the GP means, then clamped to what the controller accepts (SpeedModelOptions:
+// d within [min_duty, max_duty], H >= min_step_height, f >= min_frequency, gains >= 0); every
+// clamped parameter is named in SpeedPrediction::clamped and in the gait table.  The sd is the
+// latent function's predictive sd (no observation noise), of the unclamped mean.  Outside the
+// learned speed range the mean reverts to the mean over the learned policies and the sd grows to the
+// prior's: Extrapolates() and the table's `extrapolated` flag mark those speeds.
+//
+// Phase profiles and their sd.  A scheduled gain is linear in its weights, g(φ) = Σ a_i(φ) w_i with
+// the normalised activations a_i(φ) = ψ_i(φ) / Σ_j ψ_j(φ) (gait/von_mises.h).  The model's weights
+// are independent (one GP per output; sharing hyperparameters correlates nothing), so
+//     var g(φ) = Σ_i a_i(φ)² var(w_i).
+// That independence is the model's assumption, not a property of the learned policies: if the
+// learner moves neighbouring weights together, the true spread of g(φ) is larger than this (up to
+// (Σ a_i sd_i)² for fully correlated weights).
+//
+// Tuning guide
+//   * Leave-one-speed-out error of a parameter large next to its spread over the learned speeds:
+//     the speeds are too far apart for how fast it changes (learn an intermediate speed), or the
+//     learner's noise dominates (raise the group's prior_noise_variance, see learn/gp.h).
+//   * Mean wiggles between learned speeds: raise the group's prior_length_scale_fraction.
+//   * Predictions clamped inside the learned range: the data themselves sit near the limit;
+//     check the policies; clamping outside the range is the mean reverting, usually harmless.
+//   * Table too coarse for the profiles' features: raise phase_samples (the grid in speed only
+//     needs to be finer than the groups' length scales; 0.05 m/s is far finer).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "gait/trot_policy.h"
+#include "learn/gp.h"
+#include "lib/config.h"
+
+namespace gaitlab {
+
+/// A policy learned for one speed.
+struct LearnedPolicy {
+  double speed{0.0};   ///< m/s, the commanded speed it was learned for (>= 0, finite)
+  TrotPolicy policy;   ///< the learned WCPG and GAIN parameters
+  std::string source;  ///< where it came from (file path), for messages and the model's record
+};
+
+/// Reads every DIR/*/policy.json and every DIR/*.json that is a policy (an object with "wcpg" and
+/// "gains"), each with a numeric top-level "speed" (m/s); other JSON files in DIR (a model, a gait
+/// table) are skipped.  Returned sorted by speed and validated with ValidateLearnedPolicies.
+/// Throws Error naming the file for unreadable or malformed files, a policy without "speed", and
+/// everything ValidateLearnedPolicies rejects; naming DIR if it holds fewer than 2 policies.
+std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir);
+
+/// Throws Error naming the culprit's source (both sources for a pair) unless the policies can be
+/// fitted: at least 2; speeds finite, >= 0 and distinct (1e-9 m/s); no NaN/inf parameter; the same
+/// number of Von Mises bases and basis width ι; the same fixed WCPG fields (named in the message).
+void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies);
+
+/// The four parameter groups, in the order of SpeedModel::ParameterNames().
+enum SpeedGroup : int { kGroupWcpg = 0, kGroupKp = 1, kGroupKd = 2, kGroupTrunk = 3 };
+constexpr int kNumSpeedGroups = 4;
+/// "wcpg", "kp", "kd", "trunk".
+const char* SpeedGroupName(int group);
+
+/// How a SpeedModel is fitted, clamped and tabulated.  The GP options of each group are separate
+/// structs (bind them as config groups "gp_wcpg", "gp_kp", "gp_kd", "gp_trunk").
+struct SpeedModelOptions {
+  GpOptions wcpg_gp;   ///< GP fit of {H, L, d, f, V}
+  GpOptions kp_gp;     ///< GP fit of the 3N stiffness weights
+  GpOptions kd_gp;     ///< GP fit of the 3N damping weights
+  GpOptions trunk_gp;  ///< GP fit of the four trunk gains
+  double grid_min{0.0};           ///< m/s, first speed of the gait table
+  double grid_max{2.1};           ///< m/s, last speed of the gait table (included if on the step)
+  double grid_step{0.05};         ///< m/s, spacing of the gait table
+  int phase_samples{64};          ///< phases per gain profile in the table, uniform over [0, 2π)
+  double min_duty{0.05};          ///< predictions of d are clamped to [min_duty, max_duty]
+  double max_duty{0.95};          ///< (WcpgParams requires d in (0, 1))
+  double min_step_height{0.005};  ///< m, predictions of H are clamped to >= this (H must be > 0)
+  double min_frequency{0.1};      ///< Hz, predictions of f are clamped to >= this (f must be > 0)
+
+  const GpOptions& gp(int group) const;
+  GpOptions& gp(int group);
+
+  template <class V>
+  void VisitFields(V& v) {
+    v("grid_min", grid_min, "m/s, first speed of the gait table");
+    v("grid_max", grid_max, "m/s, last speed of the gait table");
+    v("grid_step", grid_step, "m/s, spacing of the gait table");
+    v("phase_samples", phase_samples, "phases per gain profile in the table, over [0, 2pi)");
+    v("min_duty", min_duty, "lower clamp of predicted duty factors");
+    v("max_duty", max_duty, "upper clamp of predicted duty factors");
+    v("min_step_height", min_step_height, "m, lower clamp of predicted step heights");
+    v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies");
+  }
+  /// False, naming the field (and the group for GP options), if an option is out of range.
+  bool IsValid(std::string* why) const;
+};
+
+/// Leave-one-speed-out error of one parameter (GaussianProcess::LeaveOneOut: each learned speed
+/// predicted from the others with the fitted hyperparameters held fixed).
+struct SpeedParameterLoo {
+  std::string name;        ///< "H", ..., "kp_haa[0]", ..., "kd_pitch"
+  std::string group;       ///< "wcpg", "kp", "kd", "trunk"
+  double min{0.0};         ///< smallest learned value
+  double max{0.0};         ///< largest learned value
+  double rmse{0.0};        ///< RMS of the LOO residuals, parameter units
+  double max_abs{0.0};     ///< largest |LOO residual|, parameter units
+  double relative{0.0};    ///< rmse / (max - min); 0 for a constant parameter
+  double mean_squared_z{0.0};  ///< mean residual^2 / LOO variance: ~1 when the sd is calibrated
+};
+
+/// How one group was fitted.
+struct SpeedGroupSummary {
+  std::string group;
+  int outputs{0};                  ///< parameters in the group
+  int constant_outputs{0};         ///< of them constant over the learned speeds (not fitted)
+  GpHyperparameters hyperparameters;  ///< shared (of the first fitted output if not shared)
+  double log_marginal_likelihood{0.0};  ///< summed over the group's outputs (standardised units)
+  double gradient_check_error{0.0};     ///< worst over the group (see CheckGpGradient)
+  std::string termination_type;         ///< Ceres outcome of the best start ("" if nothing fitted)
+  int iterations{0};
+};
+
+/// Outcome of SpeedModel::Fit: per group and per parameter.
+struct SpeedModelSummary {
+  std::vector<double> speeds;               ///< learned speeds, ascending
+  std::vector<SpeedGroupSummary> groups;    ///< one per SpeedGroup
+  std::vector<SpeedParameterLoo> parameters;  ///< one per regressed parameter, ParameterNames() order
+  /// A readable multi-line report: groups, then one line per parameter.
+  std::string Report() const;
+  Json ToJson() const;
+};
+
+/// A prediction of every regressed parameter at one speed.
+struct SpeedPrediction {
+  double speed{0.0};
+  bool extrapolated{false};          ///< outside [min, max] learned speed
+  TrotPolicy policy;                 ///< the clamped means, fixed fields copied
+  std::vector<double> mean;          ///< per parameter (ParameterNames() order), clamped
+  std::vector<double> raw_mean;      ///< per parameter, the GP mean before clamping
+  std::vector<double> sd;            ///< per parameter, predictive sd of the latent mean
+  std::vector<std::string> clamped;  ///< names of the parameters that were clamped
+};
+
+/// Names of the regressed parameters for N bases: H, L, d, f, V, then GainPolicy::FlatNames().
+std::vector<std::string> SpeedParameterNames(int n_bases);
+
+/// A policy from regressed parameter values (SpeedParameterNames() order), the fixed WCPG fields
+/// (every WcpgParams field but H, L, d, f, V) and the Von Mises basis.  Throws Error naming
+/// `source` and the field unless the sizes match and the result is a valid policy.
+TrotPolicy PolicyFromValues(const std::vector<double>& values, const Json& fixed_wcpg, int n_bases,
+                            double intersection, const std::string& source);
+
+/// The fitted model (const after Fit/Load: predictions can run from many threads).
+class SpeedModel {
+ public:
+  /// Validates the policies and options (Error naming the culprit) and fits the four groups.
+  static SpeedModel Fit(const std::vector<LearnedPolicy>& policies, const SpeedModelOptions& options = {});
+
+  /// The clamped mean policy at `speed` (finite, m/s); fills `detail` with means, sds and clamps.
+  TrotPolicy Predict(double speed, SpeedPrediction* detail = nullptr) const;
+  SpeedPrediction PredictDetail(double speed) const;
+  /// True outside [min, max] of the learned speeds.
+  bool Extrapolates(double speed) const { return speed < speeds_.front() || speed > speeds_.back(); }
+
+  /// Names of the regressed parameters: H, L, d, f, V, then GainPolicy::FlatNames().
+  const std::vector<std::string>& ParameterNames() const { return names_; }
+  const std::vector<double>& speeds() const { return speeds_; }         ///< learned, ascending
+  const std::vector<std::string>& sources() const { return sources_; }  ///< per learned speed
+  /// The learned parameter values, one row per learned speed, ParameterNames() order.
+  const std::vector<std::vector<double>>& training_values() const { return values_; }
+  const GaussianProcess& group(int g) const { return gps_[g]; }
+  /// Group of each parameter (ParameterNames() order).
+  SpeedGroup GroupOf(int parameter) const;
+  const SpeedModelOptions& options() const { return options_; }
+  int n_bases() const { return n_bases_; }
+  double intersection() const { return intersection_; }
+  /// The fixed WCPG fields (every field but H, L, d, f, V), as in the policies.
+  const Json& fixed_wcpg() const { return fixed_wcpg_; }
+
+  /// A policy with the fixed fields and basis of the model and the given parameter values
+  /// (ParameterNames() order).  Throws Error unless values.size() matches and the result is valid.
+  TrotPolicy MakePolicy(const std::vector<double>& values) const;
+
+  /// Fit summary, recomputed from the groups (the same after Load).
+  SpeedModelSummary Summary() const;
+
+  /// model.json: format, options, fixed fields, basis, learned speeds and sources, the four GPs.
+  Json ToJson() const;
+  static SpeedModel FromJson(const Json& j, const std::string& source);
+  void Save(const std::string& path) const;  ///< atomic
+  static SpeedModel Load(const std::string& path);
+
+ private:
+  SpeedModelOptions options_;
+  std::vector<std::string> names_;
+  std::vector<double> speeds_;
+  std::vector<std::string> sources_;
+  std::vector<std::vector<double>> values_;
+  std::vector<GaussianProcess> gps_;        // kNumSpeedGroups
+  std::vector<int> group_begin_;            // first parameter of each group, kNumSpeedGroups + 1
+  int n_bases_{8};
+  double intersection_{0.3};
+  Json fixed_wcpg_;
+};
+
+}  // namespace gaitlab
