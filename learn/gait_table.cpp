@@ -282,28 +282,39 @@ std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir) {
      << "set palette defined (0 '#30123b', 1 '#4686fb', 2 '#1ae4b6', 3 '#a2fc3c', 4 '#fabb39', 5 '#e4460a', 6 '#7a0403')\n"
      << "\n# (a) KFE stiffness over phase and speed (cf. Pontón et al. 2014, Fig. 6)\n"
      << "set output 'kp_kfe_surface.png'\n"
-     << "set multiplot layout 1,2 title 'KFE stiffness K_P over gait phase and speed (GP mean; black: learned policies)'\n"
-     << "set xlabel 'normalised phase (0 = touch-down)'\nset ylabel 'speed (m/s)' rotate parallel\n"
-     << "set zlabel 'K_P KFE (Nm/rad)' rotate parallel\nset xrange [0:1]\n"
-     << "set view 55,300\nset pm3d depthorder\nset hidden3d front\nset grid\nunset key\n"
+     << "set multiplot layout 1,2 title 'KFE stiffness K_P over gait phase and speed: GP mean, learned policies in "
+        "black'\n"
+     << "set xrange [0:1]\nset yrange [" << table.at("speeds").front().get<double>() << ":"
+     << table.at("speeds").back().get<double>() << "]\n"
+     << "set xlabel 'phase (0 = touch-down)'\nset ylabel 'speed (m/s)'\n"
+     << "set zlabel 'K_P KFE (Nm/rad)' rotate parallel\nset ticslevel 0\nset view 58,32\n"
+     << "set pm3d at s\nset grid\nunset key\nunset colorbox\n"
      << "splot 'kp_kfe_surface.dat' u 1:2:3 with pm3d, 'kp_kfe_learned.dat' u 1:2:3 with lines lw 3 lc rgb 'black'\n"
-     << "set view map\nunset hidden3d\nset ylabel 'speed (m/s)' norotate\nset cblabel 'K_P KFE (Nm/rad)'\n"
-     << "set title 'map: white = learned speeds, dashed = lift-off (phase = d), grey band = extrapolated'\n"
+     << "set colorbox\nset cblabel 'K_P KFE (Nm/rad)'\nset xlabel 'normalised phase (0 = touch-down)'\n"
+     << "set title 'black: learned speeds; dashed: lift-off (phase = d); pale: extrapolated' font ',10'\n"
      << "set key bottom right box opaque\n"
-     << "set object 1 rect from 0, graph 0 to 1, vmin fc rgb '#888888' fs transparent solid 0.35 noborder front\n"
-     << "set object 2 rect from 0, vmax to 1, graph 1 fc rgb '#888888' fs transparent solid 0.35 noborder front\n"
-     << "splot 'kp_kfe_surface.dat' u 1:2:3 with pm3d notitle, "
-        "'kp_kfe_learned.dat' u 1:2:(0) with lines lw 2 lc rgb 'white' title 'learned', "
-        "'liftoff.dat' u 1:2:(0) with lines dt 2 lw 2 lc rgb 'black' title 'lift-off'\n"
-     << "unset multiplot\nunset object 1\nunset object 2\nunset title\nunset view\nunset pm3d\nunset key\n"
+     << "set object 1 rect from graph 0, graph 0 to graph 1, first vmin fc rgb '#ffffff' fs transparent solid 0.45 "
+        "noborder front\n"
+     << "set object 2 rect from graph 0, first vmax to graph 1, graph 1 fc rgb '#ffffff' fs transparent solid 0.45 "
+        "noborder front\n"
+     << "plot 'kp_kfe_surface.dat' u 1:2:3 with image notitle, "
+        "'kp_kfe_learned.dat' u 1:2 with lines lw 2 lc rgb 'black' title 'learned', "
+        "'liftoff.dat' u 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'lift-off'\n"
+     << "unset multiplot\nunset object 1\nunset object 2\nunset title\nunset pm3d\nunset key\nunset cblabel\n"
+     << "set xrange [*:*]\nset yrange [*:*]\n"
      << "\n# (b) WCPG parameters over speed: GP mean +- 2 sd and the learned values\n"
-     << "set output 'wcpg_vs_speed.png'\nset view\nset grid\n"
+     << "set output 'wcpg_vs_speed.png'\nset grid\nset xrange [" << table.at("speeds").front().get<double>() << ":"
+     << table.at("speeds").back().get<double>() << "]\n"
      << "set multiplot layout 3,2 title 'WCPG parameters over speed: GP mean, +-2 sd band, learned policies (dots); "
         "dashed = learned range'\n";
   const char* labels[] = {"H (m)", "L (m)", "d", "f (Hz)", "V (m/s)"};
   for (int k = 0; k < kNumLearnedWcpg; ++k) {
     const int m = 2 + 2 * k, sd = m + 1;
-    gp << "set xlabel 'speed (m/s)'\nset ylabel '" << labels[k] << "'\nset key top left\n"
+    // The key goes in the corner a monotone trend leaves free: top left if rising, top right if falling.
+    const double first = rows.front().at("wcpg").at(wcpg[k]).at("mean").get<double>();
+    const double last = rows.back().at("wcpg").at(wcpg[k]).at("mean").get<double>();
+    gp << "set xlabel 'speed (m/s)'\nset ylabel '" << labels[k] << "'\nset key "
+       << (last >= first ? "top left" : "top right") << " box opaque\n"
        << "set arrow 1 from vmin, graph 0 to vmin, graph 1 nohead dt 2 lc rgb 'grey40'\n"
        << "set arrow 2 from vmax, graph 0 to vmax, graph 1 nohead dt 2 lc rgb 'grey40'\n"
        << "plot 'wcpg.dat' u 1:($" << m << "-2*$" << sd << "):($" << m << "+2*$" << sd
@@ -311,7 +322,7 @@ std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir) {
        << " with lines lw 2 lc rgb '#1f4e9c' title 'GP mean', 'wcpg_learned.dat' u 1:" << k + 2
        << " with points pt 7 ps 1.3 lc rgb '#c0392b' title 'learned'\n";
   }
-  gp << "unset multiplot\n";
+  gp << "unset multiplot\nunset arrow 1\nunset arrow 2\n";
   const std::string script = dir + "/gait_table.gp";
   WriteFileAtomic(script, gp.str());
   return script;

@@ -47,10 +47,14 @@ void WriteGaitTable(const SpeedModel& model, const std::string& json_path, const
 TrotPolicy PolicyFromTable(const Json& table, double speed, const std::string& source = "gait table");
 TrotPolicy PolicyFromTable(const std::string& path, double speed);
 
-/// Writes gnuplot data files and a script `gait_table.gp` into `dir` for (a) kp_kfe_surface.png:
-/// the KFE stiffness over normalised phase [0, 1] x speed with the learned profiles drawn on it, and
-/// (b) wcpg_vs_speed.png: mean ± 2 sd of H, L, d, f, V over speed with the learned values.  Run
-/// `gnuplot gait_table.gp` in `dir` to draw them.  Returns the script's path.
+/// Writes gnuplot data files and a script `gait_table.gp` into `dir` (created if missing) for
+///   (a) kp_kfe_surface.png: the KFE stiffness over normalised phase [0, 1] x the grid's speeds, as
+///       a surface (cf. Pontón et al. 2014, Fig. 6) and as a map, with the learned policies' profiles
+///       drawn on both, the lift-off phase d(v) and the extrapolated speeds shaded on the map;
+///   (b) wcpg_vs_speed.png: GP mean ± 2 sd of H, L, d, f, V over speed (5 panels) with the learned
+///       values and the learned range.
+/// Run `gnuplot gait_table.gp` in `dir` to draw them (pngcairo if the gnuplot has it, else png).
+/// Returns the script's path.
 std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir);
 
 }  // namespace gaitlab

@@ -387,7 +387,7 @@ std::string SpeedModelSummary::Report() const {
   out += "\nleave-one-speed-out error (each learned speed predicted from the others)\n";
   out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2\n";
   for (const SpeedParameterLoo& p : parameters) {
-    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.1f%%  %-11.4g  %.3g\n",
+    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.2f%%  %-11.4g  %.3g\n",
                   p.name.c_str(), p.group.c_str(), p.min, p.max, p.rmse, 100 * p.relative, p.max_abs,
                   p.mean_squared_z);
     out += line;

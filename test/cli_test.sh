@@ -77,5 +77,46 @@ if "$G" contact rest --config "$T/c.yaml" --json | python3 -c "
 import json,sys; d=json.load(sys.stdin); p=d['feet'][0]['penetration']; assert 0.0012<p<0.0016, p"; then
   ok "config yaml"; else bad "config yaml"; fi
 
+# fit: speed model over synthetic policies (smooth in speed), gait table, simulate from the table
+mkdir -p "$T/pol" "$T/one"
+python3 - "$T/pol" <<'PY'
+import json, math, os, sys
+for v in [0.3, 0.6, 0.9, 1.2, 1.5]:
+    d, f = 0.6 - 0.1 * v, 1.5 + 0.3 * v
+    p = {"speed": v, "meta": {"by": "cli_test"},
+         "wcpg": {"H": 0.10 + 0.02 * math.sin(v), "L": v * d / f, "d": d, "f": f, "V": v, "substeps": 5},
+         "gains": {"kp_kfe": [300 - 80 * v + 60 * v * math.sin(math.pi * i / 4) for i in range(8)],
+                   "kd_kfe": [6 + v] * 8, "kp_roll": 2000 + 200 * v}}
+    os.makedirs(os.path.join(sys.argv[1], "v%.1f" % v))
+    json.dump(p, open(os.path.join(sys.argv[1], "v%.1f" % v, "policy.json"), "w"))
+PY
+if "$G" fit --policies "$T/pol" --out "$T/model.json" --table-json "$T/table.json" --table-csv "$T/table.csv" --json \
+     >"$T/fit.json" && json_has "$T/fit.json" groups parameters learned_speeds model &&
+   python3 -c "
+import json; d=json.load(open('$T/fit.json')); t=json.load(open('$T/table.json'))
+assert [g['group'] for g in d['groups']]==['wcpg','kp','kd','trunk'] and len(d['parameters'])==57
+assert all(p['loo_relative']<0.05 for p in d['parameters']), [p for p in d['parameters'] if p['loo_relative']>=0.05]
+assert t['learned_speeds']==[0.3,0.6,0.9,1.2,1.5] and len(t['rows'])==43 and t['rows'][20]['speed']==1.0
+r=t['rows'][20]; assert not r['extrapolated'] and abs(r['wcpg']['d']['mean']-0.5)<1e-3 and r['wcpg']['d']['sd']>=0
+assert t['rows'][0]['extrapolated'] and t['rows'][42]['extrapolated']
+assert len(r['profiles']['kp_kfe']['mean'])==64
+lines=open('$T/table.csv').read().splitlines(); assert len(lines)==44 and lines[0].startswith('speed,extrapolated,H,H_sd')
+assert json.load(open('$T/model.json'))['format']=='gaitlab-speed-model'"; then
+  ok "fit"; else bad "fit"; fi
+if "$G" simulate --table "$T/table.json" --speed 0.8 --duration 0.5 --json | python3 -c "
+import json,sys; d=json.load(sys.stdin); assert d['status']=='ok' and not d['fell'] and abs(d['commanded_speed']-0.8)<1e-3, d"; then
+  ok "simulate --table"; else bad "simulate --table"; fi
+if "$G" fit --policies "$T/pol" --out "$T/model.json" --plots "$T/plots" >/dev/null 2>"$T/plots.err" &&
+   [ -s "$T/plots/gait_table.gp" ] && [ -s "$T/plots/kp_kfe_surface.dat" ] && [ -s "$T/plots/wcpg.dat" ] &&
+   { ! command -v gnuplot >/dev/null || { [ -s "$T/plots/kp_kfe_surface.png" ] && [ -s "$T/plots/wcpg_vs_speed.png" ]; }; }; then
+  ok "fit --plots"; else bad "fit --plots ($(cat "$T/plots.err"))"; fi
+cp "$T/pol/v0.3/policy.json" "$T/one/a.json"
+expect_error "fit with one policy" "$T/one" "$G" fit --policies "$T/one" --out "$T/m1.json"
+cp "$T/pol/v0.6/policy.json" "$T/one/b.json"
+sed -i 's/"speed": 0.6/"speed": 0.3/' "$T/one/b.json"
+expect_error "fit with duplicate speeds" "b.json" "$G" fit --policies "$T/one" --out "$T/m1.json"
+expect_error "simulate --table outside the grid" "2.5 m/s" "$G" simulate --table "$T/table.json" --speed 2.5
+expect_error "simulate --table with --params" "mutually exclusive" "$G" simulate --table "$T/table.json" --params "$T/one/a.json"
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
