@@ -1,7 +1,11 @@
 // gaitlab fit: the speed model over policies learned at several speeds, its gait table and plots.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "app/commands.h"
 #include "app/common.h"
@@ -65,6 +69,11 @@ void RegisterFit(CLI::App& root) {
       }
     }
     const SpeedModelSummary summary = model.Summary();
+    // Where on the grid the model's mean had to be clamped to a valid value, per parameter.
+    std::map<std::string, std::vector<double>> clamped;
+    for (double v : GaitTableSpeeds(options)) {
+      for (const std::string& name : model.PredictDetail(v).clamped) clamped[name].push_back(v);
+    }
     if (args->json) {
       Json j = summary.ToJson();
       j["model"] = args->out;
@@ -72,9 +81,16 @@ void RegisterFit(CLI::App& root) {
       if (!args->table_json.empty()) j["table_json"] = args->table_json;
       if (!args->table_csv.empty()) j["table_csv"] = args->table_csv;
       if (!args->plots.empty()) j["plots"] = Json{{"dir", args->plots}, {"status", plots_note}};
+      j["clamped"] = clamped;  // parameter -> grid speeds (m/s) where its mean was clamped
       return PrintJson(j);
     }
     std::printf("%s", summary.Report().c_str());
+    std::printf("\nclamped to valid values on the grid: %s\n", clamped.empty() ? "none" : "");
+    for (const auto& [name, speeds] : clamped) {
+      const bool outside = std::all_of(speeds.begin(), speeds.end(), [&](double v) { return model.Extrapolates(v); });
+      std::printf("  %-14s at %zu speeds, %.3g to %.3g m/s%s\n", name.c_str(), speeds.size(), speeds.front(),
+                  speeds.back(), outside ? " (all extrapolated)" : " (some inside the learned range)");
+    }
     std::printf("\nmodel: %s\n", args->out.c_str());
     if (!args->table_json.empty()) std::printf("gait table: %s\n", args->table_json.c_str());
     if (!args->table_csv.empty()) std::printf("gait table CSV: %s\n", args->table_csv.c_str());

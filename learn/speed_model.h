@@ -18,7 +18,7 @@
 //             stiffness profiles.  Neighbouring weights describe one smooth profile, so they
 //             change with speed together; they share units (Nm/rad) and the learner's exploration.
 //   * "kd"    the 3N damping weights, for the same reasons, kept apart from "kp" because damping
-//             is tuned on a different scale (Nm s/rad, 10-40x smaller) and trades off against
+//             is tuned on a different scale (Nm s/rad, some 10-50x smaller) and trades off against
 //             stiffness, so its speed dependence need not follow the stiffness's.
 //   * "trunk" {kp_roll, kd_roll, kp_pitch, kd_pitch}: a different controller (trunk attitude, not
 //             joints), without a phase, whose needs grow with the trunk's angular excursions.
