@@ -10,4 +10,7 @@ void RegisterDynamics(CLI::App& root);
 void RegisterBench(CLI::App& root);
 void RegisterSimulate(CLI::App& root);
 void RegisterLearn(CLI::App& root);
+void RegisterFit(CLI::App& root);
+void RegisterTable(CLI::App& root);
+void RegisterEvaluate(CLI::App& root);
 }  // namespace gaitlab::app

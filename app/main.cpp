@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   gaitlab::app::RegisterBench(root);
   gaitlab::app::RegisterSimulate(root);
   gaitlab::app::RegisterLearn(root);
+  gaitlab::app::RegisterFit(root);
+  gaitlab::app::RegisterTable(root);
+  gaitlab::app::RegisterEvaluate(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
