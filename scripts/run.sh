@@ -1,21 +1,25 @@
 #!/usr/bin/env bash
-# The main job on the built-in HyQ: installs what is missing, builds Release, then runs it.
-# Until the learner lands: the plant demo (stand, drop, slope), a 10 s trot, and the benchmark.
+# The main job on the built-in HyQ: installs what is missing, builds Release, then
+#   1. learns a trot policy with PI2 at each speed 0.25, 0.5, ..., 2.0 m/s and fits the Gaussian-
+#      process speed model and gait table (gaitlab table; about 40 min on 2 cores, progress and ETA
+#      on the terminal; killed, it resumes where it stopped when run again),
+#   2. evaluates the generalised policy at unlearned speeds next to the RCF default and the nearest
+#      learned policy (gaitlab evaluate),
+#   3. trots 10 s at 1.3 m/s on the gait table (gaitlab simulate --table) -> out/run.csv.
+# Everything goes to out/ (OUT=dir to change).  The same results, learned once, ship in
+# data/gait_table/ to evaluate or simulate without learning first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+OUT=${OUT:-out}
 scripts/setup.sh
 echo "== building (Release) into build/"
 scripts/build.sh
 G=build/gaitlab
-echo "== robot"
+mkdir -p "$OUT"
 $G info
-echo "== HyQ standing on compliant ground (2 s)"
-$G contact rest
-echo "== HyQ dropped from 0.2 m (2 s)"
-$G contact drop --height 0.2
-echo "== HyQ released on a 15 degree slope (2 s)"
-$G contact slope --angle 15
-echo "== HyQ trotting at 1 m/s for 10 s with the default (RCF) policy -> run.csv"
-$G simulate --speed 1.0 --duration 10 --out run.csv
-echo "== plant benchmark (5 s standing, 5 s trot pattern)"
-$G bench --duration 5 --compare rk3
+echo "== gait table: PI2 per speed, then the GP speed model -> $OUT/gait_table/"
+$G table --out "$OUT/gait_table" --resume
+echo "== generalised policy at unlearned speeds, 20 s each -> $OUT/evaluation.json"
+$G evaluate --model "$OUT/gait_table/model.json" --speeds 0.4,0.9,1.3,1.8 --out "$OUT/evaluation.json"
+echo "== HyQ trotting at 1.3 m/s for 10 s on the gait table -> $OUT/run.csv"
+$G simulate --table "$OUT/gait_table/gait_table.json" --speed 1.3 --duration 10 --out "$OUT/run.csv"
