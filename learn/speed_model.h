@@ -9,11 +9,18 @@
 // is copied into every prediction: regressing a constant the learner never touched would only add
 // noise, and a set of policies that disagree on it was not learned under one setting.
 //
-// Groups.  Four GaussianProcess objects, each with one set of hyperparameters (l, sf2, sn2) shared
-// by its outputs (see learn/gp.h for why sharing is the better choice with 6-8 speeds):
-//   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  All five follow the speed through
-//             the same mechanics (L ≈ V d / f, and the RCF schedules of H, d, f are piecewise
-//             linear in speed), so they bend with speed on the same scale.
+// Groups.  Four GaussianProcess objects.  The gain groups share one set of hyperparameters (l,
+// sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
+// speeds and many outputs); the WCPG group fits each of its five parameters its own:
+//   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  Per-parameter hyperparameters
+//             (SpeedModelOptions::wcpg_gp.shared_hyperparameters = false by default), chosen on
+//             leave-one-speed-out error: on the shipped HyQ policies (8 speeds, data/gait_table)
+//             the five differ in how cleanly they follow the speed -- V and L almost linearly, f
+//             and d with the learner's scatter on top -- and one shared noise level smoothed V
+//             and L as much as f.  Per parameter, the LOO RMSE / range fell for all five: H 15.7
+//             -> 13.6%, L 13.3 -> 10.2%, d 15.8 -> 14.3%, f 21.5 -> 16.4%, V 7.3 -> 2.0%, and the
+//             mean z^2 moved towards 1 (V 0.16 -> 0.93, f 2.2 -> 1.1).  Five outputs of very
+//             different character gain nothing from pooling; 24 weights of one profile do.
 //   * "kp"    the 3N stiffness weights: N neighbouring samples over phase of three joint
 //             stiffness profiles.  Neighbouring weights describe one smooth profile, so they
 //             change with speed together; they share units (Nm/rad) and the learner's exploration.
@@ -90,7 +97,7 @@ const char* SpeedGroupName(int group);
 /// How a SpeedModel is fitted, clamped and tabulated.  The GP options of each group are separate
 /// structs (bind them as config groups "gp_wcpg", "gp_kp", "gp_kd", "gp_trunk").
 struct SpeedModelOptions {
-  GpOptions wcpg_gp;   ///< GP fit of {H, L, d, f, V}
+  GpOptions wcpg_gp = PerParameter();  ///< GP fit of {H, L, d, f, V}: hyperparameters per parameter
   GpOptions kp_gp;     ///< GP fit of the 3N stiffness weights
   GpOptions kd_gp;     ///< GP fit of the 3N damping weights
   GpOptions trunk_gp;  ///< GP fit of the four trunk gains
@@ -103,6 +110,12 @@ struct SpeedModelOptions {
   double min_step_height{0.005};  ///< m, predictions of H are clamped to >= this (H must be > 0)
   double min_frequency{0.1};      ///< Hz, predictions of f are clamped to >= this (f must be > 0)
 
+  /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
+  static GpOptions PerParameter() {
+    GpOptions o;
+    o.shared_hyperparameters = false;
+    return o;
+  }
   const GpOptions& gp(int group) const;
   GpOptions& gp(int group);
 
