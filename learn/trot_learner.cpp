@@ -425,7 +425,7 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
       if (bar) {
         std::lock_guard<std::mutex> lock(bar_mutex);
         ++finished;
-        bar->Update(u + static_cast<double>(finished) / n_jobs, status);
+        bar->Update(u + static_cast<double>(finished) / (n_jobs + 1), status);  // the update itself ends it
       }
     });
     rollouts_run += n_jobs;
@@ -468,7 +468,7 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
     write_checkpoint(row.wall_time);
     const double c0 = curve_json.front().at("cost").at("total").get<double>();
     status = "cost " + Fmt("%.3f", row.cost.total) + " (" + Fmt("%+.1f", 100 * (row.cost.total / c0 - 1)) + "%)";
-    if (bar) bar->Update(u + 1, status);
+    if (bar && u + 1 < n_updates + 1) bar->Update(u + 1, status);
     if (after_update) after_update(u);
   }
   if (bar) bar->Finish(status);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in HyQ: installs what is missing, builds Release, then
 #   1. learns a trot policy with PI2 at each speed 0.25, 0.5, ..., 2.0 m/s and fits the Gaussian-
-#      process speed model and gait table (gaitlab table; about 40 min on 2 cores, progress and ETA
+#      process speed model and gait table (gaitlab table; 20-30 min on 2 cores, progress and ETA
 #      on the terminal; killed, it resumes where it stopped when run again),
 #   2. evaluates the generalised policy at unlearned speeds next to the RCF default and the nearest
 #      learned policy (gaitlab evaluate),
