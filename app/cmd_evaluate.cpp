@@ -53,9 +53,8 @@ void RegisterEvaluate(CLI::App& root) {
       std::snprintf(label, sizeof label, "nearest %.2f", sm.speeds()[near]);
       c.push_back({label, sm.MakePolicy(sm.training_values()[near])});
       if (!args->direct.empty()) {
-        char path[64];
-        std::snprintf(path, sizeof path, "/speed_%.2f/policy.json", v);
-        if (FileExists(args->direct + path)) c.push_back({"direct", TrotPolicy::Load(args->direct + path, c[0].policy)});
+        const std::string path = SpeedDir(args->direct, v) + "/policy.json";
+        if (FileExists(path)) c.push_back({"direct", TrotPolicy::Load(path, c[0].policy)});
       }
       cands.push_back(std::move(c));
     }

@@ -17,16 +17,6 @@
 
 namespace gaitlab::app {
 
-namespace {
-
-std::string SpeedDir(const std::string& root, double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "/speed_%.2f", v);
-  return root + buf;
-}
-
-}  // namespace
-
 void RegisterTable(CLI::App& root) {
   struct Args : RobotArgs {
     std::string speeds = "0.25:2.0:0.25", out = "gait_table_out";

@@ -88,6 +88,12 @@ std::vector<double> ParseSpeedList(const std::string& text, const std::string& o
   return v;
 }
 
+std::string SpeedDir(const std::string& root, double speed) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "/speed_%.2f", speed);
+  return root + buf;
+}
+
 void PrintJson(const Json& j) { std::cout << j.dump(2) << std::endl; }
 
 }  // namespace gaitlab::app

@@ -38,13 +38,7 @@ std::vector<EvaluationResult> EvaluatePolicies(std::shared_ptr<const RobotModel>
   size_t k = 0;
   for (size_t i = 0; i < speeds.size(); ++i) {
     const std::vector<double> g0 = candidates[i][0].policy.gains.Flatten();
-    auto control = [&g0](const TrotPolicy& p) {
-      const std::vector<double> g = p.gains.Flatten();
-      Require(g.size() == g0.size(), "EvaluatePolicies: candidates differ in their number of gains");
-      double c = 0;
-      for (size_t j = 0; j < g.size(); ++j) c += (g[j] / g0[j]) * (g[j] / g0[j]);
-      return 0.5 * c;
-    };
+    auto control = [&g0](const TrotPolicy& p) { return GainControlCost(p.gains.Flatten(), g0); };
     TrotCostTerms rcf = TermsFromSummary(out[k].summary, speeds[i], o.duration, o.settle);
     rcf.control = control(candidates[i][0].policy);
     Require(!rcf.fell, "EvaluatePolicies: the RCF default falls at " + std::to_string(speeds[i]) +

@@ -1,17 +1,15 @@
 #include "learn/pi2.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <numeric>
 #include <sstream>
-#include <thread>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "lib/parallel.h"
 #include "lib/random.h"
 
 namespace gaitlab {
@@ -618,7 +616,6 @@ std::vector<Pi2UpdateSummary> Pi2Optimizer::Optimize(const Pi2CostFunction& cost
   Require(static_cast<bool>(cost), "Pi2Optimizer::Optimize: no cost function");
   Require(threads >= 0, "Pi2Optimizer::Optimize: threads must be >= 0 (got " +
                             std::to_string(threads) + ")");
-  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<Pi2UpdateSummary> out;
   while (!done()) {
     const std::vector<Pi2Sample>& samples = samples_;
@@ -626,28 +623,11 @@ std::vector<Pi2UpdateSummary> Pi2Optimizer::Optimize(const Pi2CostFunction& cost
     for (const Pi2Sample& s : samples)
       if (s.needs_evaluation) todo.push_back(s.rollout);
     std::vector<Pi2RolloutCost> results(samples.size());
-    std::vector<std::exception_ptr> errors(samples.size());
-    std::atomic<size_t> next{0};
-    auto worker = [&](int thread) {
-      for (size_t t = next++; t < todo.size(); t = next++) {
-        const int k = todo[t];
-        try {
-          results[k] = cost(samples[k].theta, Pi2RolloutInfo{update_, k, thread});
-        } catch (...) {
-          errors[k] = std::current_exception();
-        }
-      }
-    };
-    const int n_workers = std::min<int>(threads, static_cast<int>(todo.size()));
-    if (n_workers <= 1) {
-      worker(0);
-    } else {
-      std::vector<std::thread> pool;
-      for (int t = 0; t < n_workers; ++t) pool.emplace_back(worker, t);
-      for (std::thread& th : pool) th.join();
-    }
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);  // the lowest slot's error, whatever the thread count
+    // ParallelFor rethrows the lowest index's error, i.e. the lowest slot's, whatever the thread count.
+    ParallelFor(static_cast<int>(todo.size()), threads, [&](int t, int thread) {
+      const int k = todo[t];
+      results[k] = cost(samples[k].theta, Pi2RolloutInfo{update_, k, thread});
+    });
     out.push_back(Update(results));
     if (on_update) on_update(*this, out.back());
   }

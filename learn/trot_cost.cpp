@@ -77,6 +77,14 @@ void CopyMeasuredTerms(const TrotCostTerms& from, TrotCostTerms* t) {
   t->pitch_roll = from.pitch_roll;
 }
 
+double GainControlCost(const std::vector<double>& gains, const std::vector<double>& reference) {
+  Require(gains.size() == reference.size(), "control cost: " + std::to_string(gains.size()) + " gains against " +
+                                                std::to_string(reference.size()) + " reference gains");
+  double c = 0;
+  for (size_t j = 0; j < gains.size(); ++j) c += (gains[j] / reference[j]) * (gains[j] / reference[j]);
+  return 0.5 * c;
+}
+
 TrotCost WeighCost(const TrotCostTerms& t, const TrotCostWeights& w) {
   TrotCost c;
   c.raw = t;

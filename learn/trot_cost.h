@@ -109,6 +109,10 @@ bool TermsMeasurable(const TrotSummary& s, double settle_time);
 /// and fell: how an unmeasurable rollout takes the initial policy's terms.
 void CopyMeasuredTerms(const TrotCostTerms& from, TrotCostTerms* t);
 
+/// The control cost 1/2 sum_j (g_j / g0_j)^2 of gains g against reference gains g0 (the initial
+/// policy's for the learner, the RCF default's for an evaluation).  Throws Error if the sizes differ.
+double GainControlCost(const std::vector<double>& gains, const std::vector<double>& reference);
+
 /// Weighted terms and totals.
 TrotCost WeighCost(const TrotCostTerms& terms, const TrotCostWeights& w);
 

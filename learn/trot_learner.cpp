@@ -28,15 +28,6 @@ std::string Fmt(const char* format, double x) {
 }
 
 Json VecToJson(const Eigen::VectorXd& v) { return Json(std::vector<double>(v.data(), v.data() + v.size())); }
-Eigen::VectorXd VecFromJson(const Json& j, const std::string& where) {
-  Require(j.is_array(), "checkpoint: " + where + " must be a list of numbers");
-  Eigen::VectorXd v(j.size());
-  for (size_t i = 0; i < j.size(); ++i) {
-    Require(j[i].is_number(), "checkpoint: " + where + " must be a list of numbers");
-    v[static_cast<int>(i)] = j[i].get<double>();
-  }
-  return v;
-}
 
 Json RowToJson(const LearningCurveRow& r) {
   return Json{{"update", r.update},
@@ -207,9 +198,8 @@ TrotPolicy TrotParameterSpace::ToPolicy(const Eigen::VectorXd& theta) const {
 }
 
 double TrotParameterSpace::ControlCost(const Eigen::VectorXd& theta) const {
-  double c = 0;
-  for (int j = kNumWcpg; j < size(); ++j) c += (theta[j] / initial[j]) * (theta[j] / initial[j]);
-  return 0.5 * c;
+  return GainControlCost(std::vector<double>(theta.data() + kNumWcpg, theta.data() + theta.size()),
+                         std::vector<double>(initial.data() + kNumWcpg, initial.data() + initial.size()));
 }
 
 // ------------------------------------------------------------------------------------------
@@ -298,14 +288,11 @@ TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed,
       t.fall = 1;
     }
   } catch (const Error& e) {
-    // Any rollout failure is a costly sample, never a crash.
+    // Any rollout failure is a costly sample, never a crash: a run that failed at t = 0.
     s = TrotSummary{};
     s.fell = true;
     s.message = e.what();
-    t = TrotCostTerms{};
-    t.fell = true;
-    t.fall = 2;
-    if (fallback) CopyMeasuredTerms(*fallback, &t);
+    t = TermsFromSummary(s, options_.speed, options_.episode, options_.settle, fallback);
   }
   t.control = space_.ControlCost(theta);
   if (summary) *summary = s;
@@ -366,8 +353,10 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
       FromJson(ck.at("weights"), "weights", &result.weights);
       have_weights = true;
       for (const Json& r : ck.at("curve")) curve_json.push_back(r);
-      for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it)
-        snapshots[std::stoi(it.key())] = VecFromJson(*it, "snapshots." + it.key());
+      for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it) {
+        const std::vector<double> v = it->get<std::vector<double>>();
+        snapshots[std::stoi(it.key())] = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<int>(v.size()));
+      }
       wall_before = ck.at("wall_time").get<double>();
     } catch (const nlohmann::json::exception& e) {
       throw Error(ckpt_path + ": damaged checkpoint (" + e.what() + ")");
@@ -560,7 +549,6 @@ std::string PlotScript(const LearnResult& r, double duty_final) {
   g << "set output 'impedance.png'\nset terminal pngcairo size 1200,700 font ',10'\nunset title\n"
     << "set multiplot layout 2,3 title 'Impedance over the gait phase (TD = touch-down, TO = take-off at the final "
        "duty factor)'\nset xlabel 'normalised phase'\nset key top right font ',8'\nset xrange [0:1]\n";
-  const int n_blocks = static_cast<int>(r.snapshots.size());
   for (int kind = 0; kind < 2; ++kind) {
     for (int k = 0; k < kNumJointGroups; ++k) {
       const int col = 5 + kind * 3 + k;
@@ -575,7 +563,6 @@ std::string PlotScript(const LearnResult& r, double duty_final) {
           << entry.first << "'";
         ++b;
       }
-      (void)n_blocks;
       g << "\n";
     }
   }

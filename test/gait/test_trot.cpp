@@ -27,6 +27,7 @@
 #include "plant/plant.h"
 #include "plant/scenarios.h"
 #include "plant/statics.h"
+#include "test/plant/test_util.h"
 
 namespace gaitlab {
 namespace {
@@ -37,10 +38,7 @@ using SimTK::Vec3;
 using SimTK::Vector;
 using ModelPtr = std::shared_ptr<const RobotModel>;
 
-const ModelPtr& Hyq() {
-  static const ModelPtr m = std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/hyq.urdf"));
-  return m;
-}
+using test_util::Hyq;
 const Legs& HyqLegs() {
   static const Legs legs(*Hyq());
   return legs;

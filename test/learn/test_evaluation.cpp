@@ -7,16 +7,13 @@
 
 #include "plant/robot_model.h"
 #include "test/expect_error.h"
+#include "test/plant/test_util.h"
 
 namespace gaitlab {
 namespace {
 
-using ModelPtr = std::shared_ptr<const RobotModel>;
 
-const ModelPtr& Hyq() {
-  static const ModelPtr m = std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/hyq.urdf"));
-  return m;
-}
+using test_util::Hyq;
 
 EvaluationOptions Short() {
   EvaluationOptions o;

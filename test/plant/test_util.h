@@ -1,4 +1,4 @@
-// Small inline robots and closed forms shared by the plant's physics tests.
+// Small inline robots, the built-in HyQ and closed forms shared by the physics tests.
 //
 // The models are written here as URDF text (MuJoCo style: tiny models inlined in the tests), so
 // every number a test compares against is visible next to it: masses, radii and positions are
@@ -69,8 +69,10 @@ inline std::shared_ptr<const RobotModel> Model(const std::string& urdf, const st
 
 inline std::string HyqPath() { return GAITLAB_SOURCE_DIR "/data/hyq.urdf"; }
 
-inline std::shared_ptr<const RobotModel> Hyq() {
-  return std::make_shared<const RobotModel>(LoadUrdf(HyqPath()));
+/// The built-in HyQ, loaded once per test binary (the model is immutable).
+inline const std::shared_ptr<const RobotModel>& Hyq() {
+  static const std::shared_ptr<const RobotModel> m = std::make_shared<const RobotModel>(LoadUrdf(HyqPath()));
+  return m;
 }
 
 /// Sum of every <mass value="..."> in a URDF file, read from the text (not through the loader).
