@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Writes data/hyq.urdf, gaitlab's built-in HyQ, from the published HyQ parameters.
+"""Writes data/robots/hyq/hyq.urdf, gaitlab's built-in HyQ, from the published HyQ parameters.
 
-Numbers: IIT DLS hyq-description (current xacro; see ../shared/reference/HYQ_RCF_NOTES.md §1):
+Numbers: IIT DLS hyq-description (current xacro; data/robots/hyq/PROVENANCE.md):
 trunk 58.96 kg, legs HAA-HFE 0.08 m, HFE-KFE 0.35 m, KFE-foot 0.341 m, foot sphere 0.02175 m,
 joint limits per leg type, 150 Nm / 12 rad/s, damping 0.1 Nm s/rad. Every joint turns about
 its local z axis; legs point straight down at q = 0.  Geometry for collision/visual is
@@ -90,7 +90,7 @@ def main():
             text.append(f'    <home joint="{name}_{j}_joint" position="{q}"/>\n')
     text.append('  </gaitlab>\n')
     text.append('</robot>\n')
-    path = sys.argv[1] if len(sys.argv) > 1 else "data/hyq.urdf"
+    path = sys.argv[1] if len(sys.argv) > 1 else "data/robots/hyq/hyq.urdf"
     with open(path, "w") as fh:
         fh.write("".join(text))
 

@@ -19,4 +19,4 @@ print("| %s | %.2f | %.3f | %.1f%% | %.3f | %.3f | %.3f | %.2e | %.0f / %.0f / %
     "yes at %.2f s" % d["fall_time"] if d["fell"] else "no", d["rtf"]))'
 }
 for v in 0 0.25 0.5 1.0 1.5 2.0; do row --speed "$v" "$@"; done
-row --speed 0.5 --urdf ../shared/reference/anymal_b.urdf "$@"
+row --speed 0.5 --urdf data/robots/anymal_b/anymal_b.urdf "$@"

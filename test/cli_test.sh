@@ -5,7 +5,7 @@
 set -u
 G=$1
 SRC=$2
-REF=$SRC/../shared/reference
+REF=$SRC/data/robots
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0
@@ -32,7 +32,7 @@ assert set(['link','radius'])<=set(d['feet'][0])"; then ok "info --json"; else b
 
 if "$G" info --fixed-base --json | python3 -c "import json,sys; assert json.load(sys.stdin)['dofs']==12"; then
   ok "info --fixed-base"; else bad "info --fixed-base"; fi
-if "$G" info --urdf "$REF/anymal_b.urdf" --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['dofs']==18 and len(d['feet'])==4"; then
+if "$G" info --urdf "$REF/anymal_b/anymal_b.urdf" --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['dofs']==18 and len(d['feet'])==4"; then
   ok "info anymal_b"; else bad "info anymal_b"; fi
 
 # bad input: one line on stderr naming the culprit, non-zero exit, no crash
@@ -50,7 +50,7 @@ expect_error() {  # name pattern cmd...
 expect_error "missing urdf" "nope.urdf" "$G" info --urdf "$T/nope.urdf"
 echo '<robot name="x"><link name="a"></robot>' >"$T/broken.urdf"
 expect_error "malformed urdf" "broken.urdf" "$G" info --urdf "$T/broken.urdf"
-sed 's/<mass value="2.93"/<mass value="-2.93"/' "$SRC/data/hyq.urdf" >"$T/negmass.urdf"
+sed 's/<mass value="2.93"/<mass value="-2.93"/' "$SRC/data/robots/hyq/hyq.urdf" >"$T/negmass.urdf"
 expect_error "negative mass" "hipassembly" "$G" info --urdf "$T/negmass.urdf"
 expect_error "unknown foot link" "no_such_foot" "$G" info --foot-links no_such_foot
 expect_error "unknown parameter" "contact.stifness" "$G" contact rest --set contact.stifness=1

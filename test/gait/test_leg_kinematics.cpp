@@ -39,12 +39,12 @@ struct Robot {
 };
 
 const Robot& Hyq() {
-  static const Robot r{"HyQ", std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/hyq.urdf"))};
+  static const Robot r{"HyQ", std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/robots/hyq/hyq.urdf"))};
   return r;
 }
 const Robot& Anymal() {
   static const Robot r{"ANYmal B", std::make_shared<const RobotModel>(
-                                       LoadUrdf(GAITLAB_SHARED_DIR "/reference/anymal_b.urdf"))};
+                                       LoadUrdf(GAITLAB_SOURCE_DIR "/data/robots/anymal_b/anymal_b.urdf"))};
   return r;
 }
 std::vector<Robot> Robots() { return {Hyq(), Anymal()}; }

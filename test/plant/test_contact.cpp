@@ -84,7 +84,7 @@ TEST(ContactRest, HyqFeetCarryTheWeightAtTheHertzDepthOfTheirOwnLoad) {
   std::printf("[measured] RunRest HyQ: sum Fn=%.4f N, mg=%.4f N (%+.4f%%), settled=%d\n", r.total_normal_force,
               weight, 100 * (r.total_normal_force / weight - 1), int(r.settled));
   EXPECT_NEAR(r.total_normal_force, weight, 0.005 * weight);
-  const double R = 0.02175;  // data/hyq.urdf foot spheres
+  const double R = 0.02175;  // data/robots/hyq/hyq.urdf foot spheres
   for (const FootLoad& f : r.feet) {
     const double d_expected = test_util::HertzPenetration(f.normal_force, p.contact.stiffness, R);
     std::printf("[measured]   %s: Fn=%.3f N, d=%.6e m (Hertz %.6e, %+.4f%%)\n", f.link.c_str(), f.normal_force,

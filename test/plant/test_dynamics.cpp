@@ -24,9 +24,9 @@ using SimTK::Transform;
 using SimTK::Vec3;
 using SimTK::Vector;
 
-const std::string kHyq = std::string(GAITLAB_SOURCE_DIR) + "/data/hyq.urdf";
-const std::string kAnymal = std::string(GAITLAB_SHARED_DIR) + "/reference/anymal_b.urdf";
-const std::string kSolo = std::string(GAITLAB_SHARED_DIR) + "/reference/solo12.urdf";
+const std::string kHyq = std::string(GAITLAB_SOURCE_DIR) + "/data/robots/hyq/hyq.urdf";
+const std::string kAnymal = std::string(GAITLAB_SOURCE_DIR) + "/data/robots/anymal_b/anymal_b.urdf";
+const std::string kSolo = std::string(GAITLAB_SOURCE_DIR) + "/data/robots/solo12/solo12.urdf";
 
 std::shared_ptr<const RobotModel> Load(const std::string& path, bool fixed_base = false) {
   ModelOptions opt;

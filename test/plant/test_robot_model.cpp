@@ -32,12 +32,12 @@ namespace {
 using SimTK::Mat33;
 using SimTK::Vec3;
 
-const std::string kHyq = std::string(GAITLAB_SOURCE_DIR) + "/data/hyq.urdf";
-const std::string kRef = std::string(GAITLAB_SHARED_DIR) + "/reference/";
-const std::string kHyqSimple = kRef + "hyq_simple.urdf";
-const std::string kHyqFull = kRef + "hyq.urdf";
-const std::string kAnymal = kRef + "anymal_b.urdf";
-const std::string kSolo = kRef + "solo12.urdf";
+const std::string kHyq = std::string(GAITLAB_SOURCE_DIR) + "/data/robots/hyq/hyq.urdf";
+const std::string kRobots = std::string(GAITLAB_SOURCE_DIR) + "/data/robots/";
+const std::string kHyqSimple = kRobots + "hyq/hyq_simple.urdf";
+const std::string kHyqFull = kRobots + "hyq/hyq_full.urdf";
+const std::string kAnymal = kRobots + "anymal_b/anymal_b.urdf";
+const std::string kSolo = kRobots + "solo12/solo12.urdf";
 
 const double kPi = 3.14159265358979323846;
 double Deg(double d) { return d * kPi / 180.0; }
@@ -179,7 +179,7 @@ void ExpectNear(const Mat33& a, const Mat33& b, double tol, const std::string& w
 TEST(Loader, HyqTotalMassIsTheSumOfTheUrdfMasses) {
   const auto model = Load(kHyq);
   const double from_text = SumOfMasses(ReadText(kHyq));
-  EXPECT_NEAR(from_text, 84.756, 1e-9);  // 58.96 + 4 (2.93 + 2.638 + 0.881), HYQ_RCF_NOTES §1.4
+  EXPECT_NEAR(from_text, 84.756, 1e-9);  // 58.96 + 4 (2.93 + 2.638 + 0.881), data/robots/hyq/PROVENANCE.md
   EXPECT_NEAR(model->TotalMass(), from_text, 1e-9);
   Plant plant(model, PlantParams{});
   EXPECT_NEAR(plant.TotalMass(), 84.756, 1e-9);
@@ -216,7 +216,7 @@ TEST(Loader, HyqJointLimitsAreThoseOfTheFile) {
     ++checked;
   }
   EXPECT_EQ(checked, 12);
-  // ... and those are the published HyQ ranges (HYQ_RCF_NOTES §1.5), 150 Nm, 12 rad/s, damping 0.1.
+  // ... and those are the published HyQ ranges (hyq-description), 150 Nm, 12 rad/s, damping 0.1.
   for (const std::string leg : {"lf", "rf", "lh", "rh"}) {
     const bool front = leg[1] == 'f';
     const BodySpec& haa = BodyOfJoint(*model, leg + "_haa_joint");
@@ -265,7 +265,7 @@ TEST(Loader, HyqFootAtTheZeroPoseIsTheUrdfChainWorkedByHand) {
   }
 }
 
-// Closed-form HyQ leg kinematics from HYQ_RCF_NOTES §1.2-1.3: HAA turns about −x (left legs) or +x
+// Closed-form HyQ leg kinematics of the published hyq-description geometry: HAA turns about −x (left legs) or +x
 // (right legs) through the hip; HFE and KFE turn about +y. With a = HAA, b = HFE, c = KFE:
 //   sagittal (x, z) relative to the hip: x = −0.35 sin b − 0.341 sin(b+c), z = −0.08 − 0.35 cos b − 0.341 cos(b+c)
 //   then rotated about the world x axis by −a (left) or +a (right).
@@ -326,7 +326,7 @@ TEST(Loader, HyqHomePoseIsReadFromTheGaitlabElement) {
     const std::string& name = model->bodies[jb[j]].joint;
     ASSERT_TRUE(home.count(name)) << name;
     EXPECT_EQ(model->home_pose[j], home.at(name)) << name;
-    // and those are HyQ's published standing pose (HYQ_RCF_NOTES §1.6)
+    // and those are HyQ's published standing pose
     const bool front = name[1] == 'f';
     const double published = name.find("haa") != std::string::npos   ? -0.2
                              : name.find("hfe") != std::string::npos ? (front ? 0.75 : -0.75)

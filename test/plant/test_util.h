@@ -67,7 +67,7 @@ inline std::shared_ptr<const RobotModel> Model(const std::string& urdf, const st
   return std::make_shared<const RobotModel>(ParseUrdf(urdf, name));
 }
 
-inline std::string HyqPath() { return GAITLAB_SOURCE_DIR "/data/hyq.urdf"; }
+inline std::string HyqPath() { return GAITLAB_SOURCE_DIR "/data/robots/hyq/hyq.urdf"; }
 
 /// The built-in HyQ, loaded once per test binary (the model is immutable).
 inline const std::shared_ptr<const RobotModel>& Hyq() {

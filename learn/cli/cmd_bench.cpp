@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "plant/bench.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 namespace {
 Json ToJson(const BenchFigures& b) {
@@ -74,4 +74,4 @@ void RegisterBench(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -3,11 +3,11 @@
 #include <memory>
 #include <sstream>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "plant/plant.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterDynamics(CLI::App& root) {
   struct Args : RobotArgs {
@@ -49,4 +49,4 @@ void RegisterDynamics(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -3,7 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 void RegisterInfo(CLI::App& root);
 void RegisterContact(CLI::App& root);
 void RegisterDynamics(CLI::App& root);
@@ -13,4 +13,4 @@ void RegisterLearn(CLI::App& root);
 void RegisterFit(CLI::App& root);
 void RegisterTable(CLI::App& root);
 void RegisterEvaluate(CLI::App& root);
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -7,13 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
 #include "lib/plot.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 void RegisterFit(CLI::App& root) {
   struct Args {
     std::string policies, out, table_json, table_csv, plots, config;
@@ -79,4 +79,4 @@ void RegisterFit(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -1,11 +1,8 @@
-# The gaitlab command-line tool; ends up at build/gaitlab.
-file(GLOB _app_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(NOT _app_src)
-  return()
-endif()
-add_executable(gaitlab ${_app_src})
+# The gaitlab command line: parses options, calls the jobs of learn/ (and below), prints. The only
+# code that links CLI11. Ends up at build/gaitlab.
+file(GLOB _cli_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(gaitlab ${_cli_src})
 target_link_libraries(gaitlab PRIVATE gaitlab_learn CLI11::CLI11)
 target_compile_options(gaitlab PRIVATE ${GAITLAB_WARNINGS})
 target_compile_definitions(gaitlab PRIVATE GAITLAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-target_include_directories(gaitlab PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(gaitlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -12,7 +12,7 @@
 #include "plant/params.h"
 #include "plant/robot_model.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 /// Options every simulation subcommand takes.
 struct RobotArgs {
@@ -45,4 +45,4 @@ std::string SpeedDir(const std::string& root, double speed);
 /// Prints JSON (pretty) on stdout.
 void PrintJson(const Json& j);
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

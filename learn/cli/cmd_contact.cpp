@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "plant/scenarios.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterContact(CLI::App& root) {
   struct Args : RobotArgs {
@@ -65,4 +65,4 @@ void RegisterContact(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

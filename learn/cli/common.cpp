@@ -1,21 +1,21 @@
-#include "app/common.h"
+#include "learn/cli/common.h"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 std::string DataDir() {
   if (const char* d = std::getenv("GAITLAB_DATA")) return d;
   return GAITLAB_DATA_DIR;
 }
 
-std::string DefaultUrdf() { return DataDir() + "/hyq.urdf"; }
+std::string DefaultUrdf() { return DataDir() + "/robots/hyq/hyq.urdf"; }
 
 void RobotArgs::AddTo(CLI::App* cmd, bool with_fixed_base) {
-  cmd->add_option("--urdf", urdf, "robot URDF file (default: built-in HyQ, data/hyq.urdf)");
+  cmd->add_option("--urdf", urdf, "robot URDF file (default: built-in HyQ, data/robots/hyq/hyq.urdf)");
   if (with_fixed_base) cmd->add_flag("--fixed-base", fixed_base, "weld the root link to the ground");
   cmd->add_option("--foot-links", foot_links, "links carrying the contact spheres (default: all <sphere>s)")
       ->delimiter(',');
@@ -96,4 +96,4 @@ std::string SpeedDir(const std::string& root, double speed) {
 
 void PrintJson(const Json& j) { std::cout << j.dump(2) << std::endl; }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

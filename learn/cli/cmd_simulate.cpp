@@ -2,12 +2,12 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "gait/trot_sim.h"
 #include "learn/gait_table.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterSimulate(CLI::App& root) {
   struct Args : RobotArgs {
@@ -65,4 +65,4 @@ void RegisterSimulate(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -6,13 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "learn/evaluation.h"
 #include "learn/speed_model.h"
 #include "lib/io.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterEvaluate(CLI::App& root) {
   struct Args : RobotArgs {
@@ -105,4 +105,4 @@ void RegisterEvaluate(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

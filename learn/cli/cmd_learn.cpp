@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "learn/trot_learner.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterLearn(CLI::App& root) {
   struct Args : RobotArgs {
@@ -77,4 +77,4 @@ void RegisterLearn(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

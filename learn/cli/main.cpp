@@ -2,21 +2,21 @@
 #include <cstdio>
 #include <exception>
 
-#include "app/commands.h"
+#include "learn/cli/commands.h"
 #include "lib/error.h"
 
 int main(int argc, char** argv) {
   CLI::App root{"gaitlab: compliant trotting gaits for quadruped robots (Simbody + PI2 + GP)"};
   root.require_subcommand(1);
-  gaitlab::app::RegisterInfo(root);
-  gaitlab::app::RegisterContact(root);
-  gaitlab::app::RegisterDynamics(root);
-  gaitlab::app::RegisterBench(root);
-  gaitlab::app::RegisterSimulate(root);
-  gaitlab::app::RegisterLearn(root);
-  gaitlab::app::RegisterFit(root);
-  gaitlab::app::RegisterTable(root);
-  gaitlab::app::RegisterEvaluate(root);
+  gaitlab::cli::RegisterInfo(root);
+  gaitlab::cli::RegisterContact(root);
+  gaitlab::cli::RegisterDynamics(root);
+  gaitlab::cli::RegisterBench(root);
+  gaitlab::cli::RegisterSimulate(root);
+  gaitlab::cli::RegisterLearn(root);
+  gaitlab::cli::RegisterFit(root);
+  gaitlab::cli::RegisterTable(root);
+  gaitlab::cli::RegisterEvaluate(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "plant/plant.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterInfo(CLI::App& root) {
   auto args = std::make_shared<RobotArgs>();
@@ -44,4 +44,4 @@ void RegisterInfo(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli

@@ -7,15 +7,15 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "app/common.h"
+#include "learn/cli/commands.h"
+#include "learn/cli/common.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
 #include "learn/trot_learner.h"
 #include "lib/io.h"
 #include "lib/plot.h"
 
-namespace gaitlab::app {
+namespace gaitlab::cli {
 
 void RegisterTable(CLI::App& root) {
   struct Args : RobotArgs {
@@ -126,4 +126,4 @@ void RegisterTable(CLI::App& root) {
   });
 }
 
-}  // namespace gaitlab::app
+}  // namespace gaitlab::cli
