@@ -21,4 +21,11 @@ inline void Require(bool condition, const std::string& message) {
   if (!condition) throw Error(message);
 }
 
+/// For IsValid(std::string* why) implementations: stores `message` in *why (when given) and
+/// returns false, so a check reads `if (bad) return Fail(why, "group.field must be ...");`.
+inline bool Fail(std::string* why, const std::string& message) {
+  if (why) *why = message;
+  return false;
+}
+
 }  // namespace gaitlab
