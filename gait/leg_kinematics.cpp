@@ -1,4 +1,5 @@
 #include "gait/leg_kinematics.h"
+#include "lib/math.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -10,7 +11,6 @@ namespace gaitlab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kAxisTolerance = 1e-3;   // rad: HAA ⟂ HFE, HFE ∥ KFE
 constexpr double kExactAxes = 1e-12;      // below this no Newton polishing is needed
 constexpr double kLimitSlack = 1e-12;     // rad: rounding past a limit is not "clamped"
@@ -21,7 +21,7 @@ Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
 double Sign(double x) { return x >= 0 ? 1.0 : -1.0; }
 
-double WrapPi(double a) { return std::remainder(a, 2 * kPi); }
+double WrapPiRemainder(double a) { return std::remainder(a, 2 * kPi); }
 
 // Angle of an in-plane 2-vector with coordinates (along e_z, along e_x): rotation about e_y
 // turns e_z toward e_x, so this is the angle a rotation about e_y adds to.
@@ -129,9 +129,9 @@ LegKinematics::LegKinematics(const RobotModel& model, int foot, int knee) : foot
   if (knee != 0) {
     geo_.knee = knee;
   } else {
-    double psi = WrapPi(angle_s_ + geo_.kfe_sign * q_home_[2] - angle_t_);
+    double psi = WrapPiRemainder(angle_s_ + geo_.kfe_sign * q_home_[2] - angle_t_);
     if (std::abs(std::sin(psi)) < 1e-9 && std::isfinite(lower_[2]) && std::isfinite(upper_[2]))
-      psi = WrapPi(angle_s_ + geo_.kfe_sign * 0.5 * (lower_[2] + upper_[2]) - angle_t_);
+      psi = WrapPiRemainder(angle_s_ + geo_.kfe_sign * 0.5 * (lower_[2] + upper_[2]) - angle_t_);
     geo_.knee = std::sin(psi) >= 0 ? 1 : -1;
   }
   // Hip side: where the foot lies along e_z, in the HAA-zero frame, at the home pose.
@@ -205,7 +205,7 @@ Eigen::Vector3d LegKinematics::Solve(const Eigen::Matrix3d& J, const Eigen::Vect
 }
 
 double LegKinematics::NearHome(int joint, double angle) const {
-  double q = q_home_[joint] + WrapPi(angle - q_home_[joint]);
+  double q = q_home_[joint] + WrapPiRemainder(angle - q_home_[joint]);
   if (q > upper_[joint] && q - 2 * kPi >= lower_[joint]) q -= 2 * kPi;
   else if (q < lower_[joint] && q + 2 * kPi <= upper_[joint]) q += 2 * kPi;
   return q;

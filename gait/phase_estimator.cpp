@@ -1,4 +1,5 @@
 #include "gait/phase_estimator.h"
+#include "lib/math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,25 +7,8 @@
 namespace gaitlab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2 * kPi;
 
-inline double WrapTwoPi(double a) {
-  a = std::fmod(a, kTwoPi);
-  if (a < 0) a += kTwoPi;
-  return a >= kTwoPi ? 0.0 : a;
-}
 
-// To (−π, π].
-inline double WrapPi(double a) {
-  a = WrapTwoPi(a + kPi) - kPi;
-  return a == -kPi ? kPi : a;
-}
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
-}
 
 }  // namespace
 

@@ -1,4 +1,5 @@
 #include "gait/von_mises.h"
+#include "lib/math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,19 +7,12 @@
 namespace gaitlab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2 * kPi;
 
 // Width without argument checks (N ≥ 2, ι ∈ (0, 1) assumed); 0 for degenerate input so that an
 // invalid gain still evaluates (to the mean weight) until IsValid() reports it.
 double WidthOrZero(int n, double iota) {
   if (n < 2 || !(iota > 0 && iota < 1)) return 0;
   return std::log(iota) / (std::cos(kPi / n) - 1);
-}
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
 }
 
 }  // namespace

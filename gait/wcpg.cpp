@@ -1,4 +1,5 @@
 #include "gait/wcpg.h"
+#include "lib/math.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,24 +7,12 @@
 namespace gaitlab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2 * kPi;
 
 // Logistic function 1 / (1 + e^(−s)); saturates cleanly for large |s|.
 inline double Sigmoid(double s) { return 1.0 / (1.0 + std::exp(-s)); }
 
 inline double Clamp(double v, double limit) { return std::max(-limit, std::min(limit, v)); }
 
-inline double WrapTwoPi(double a) {
-  a = std::fmod(a, kTwoPi);
-  if (a < 0) a += kTwoPi;
-  return a >= kTwoPi ? 0.0 : a;
-}
-
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
-}
 
 }  // namespace
 

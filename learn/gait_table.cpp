@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include "lib/io.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 namespace {
 
 constexpr const char* kFormat = "gaitlab-gait-table";
 constexpr int kVersion = 1;
-constexpr double kTwoPi = 6.2831853071795864769;
 constexpr double kOnGrid = 1e-9;  // m/s: a speed this close to a grid speed takes its row
 constexpr int kNumLearnedWcpg = 5;
 const char* const kGainNames[6] = {"kp_haa", "kp_hfe", "kp_kfe", "kd_haa", "kd_hfe", "kd_kfe"};

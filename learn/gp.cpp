@@ -13,12 +13,12 @@
 #include <ceres/ceres.h>
 
 #include "lib/io.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 namespace {
 
 constexpr double kLog2Pi = 1.8378770664093454836;  // log(2 pi)
-constexpr double kTwoPi = 6.2831853071795864769;
 // Log hyperparameters beyond this are rejected by the objective (exp(50) ~ 5e21): the line search
 // then backs off instead of overflowing the kernel.
 constexpr double kMaxAbsLogHyper = 50.0;

@@ -25,11 +25,6 @@ std::string Num(double x) {
   return s.str();
 }
 
-bool Fail(std::string* why, const std::string& message) {
-  if (why) *why = message;
-  return false;
-}
-
 // ---- bounds
 
 double Reflect(double x, double lo, double hi) {

@@ -13,12 +13,12 @@
 #include "lib/parallel.h"
 #include "lib/plot.h"
 #include "lib/progress.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 const char* const kCheckpointFormat = "gaitlab.learn_checkpoint";
 
 std::string Fmt(const char* format, double x) {

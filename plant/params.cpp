@@ -2,10 +2,6 @@
 
 namespace gaitlab {
 namespace {
-bool Fail(std::string* why, const std::string& text) {
-  if (why) *why = text;
-  return false;
-}
 bool Positive(double x) { return std::isfinite(x) && x > 0; }
 bool NonNegative(double x) { return std::isfinite(x) && x >= 0; }
 }  // namespace
