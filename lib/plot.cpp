@@ -1,7 +1,11 @@
 #include "lib/plot.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <system_error>
 
 namespace gaitlab {
 
@@ -12,17 +16,68 @@ std::string ShellQuote(const std::string& s) {
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
+
+// Double-quotes a string for gnuplot ("..." with \" and \\ escaped).
+std::string GnuplotString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+bool HaveGnuplot(const std::string& what) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) return true;
+  std::fprintf(stderr, "gaitlab: warning: gnuplot not found: no PNGs (the data for %s are written)\n", what.c_str());
+  return false;
+}
 }  // namespace
+
+std::string PlotScriptDir() {
+  if (const char* d = std::getenv("GAITLAB_PLOTS")) return d;
+  return GAITLAB_PLOT_DIR;
+}
+
+std::string RunPlotScript(const std::string& script, const std::string& dir,
+                          const std::map<std::string, std::string>& vars) {
+  namespace fs = std::filesystem;
+  const std::string script_path = PlotScriptDir() + "/" + script;
+  const std::string log = dir + "/" + script + ".log";
+  if (!HaveGnuplot(script)) return "gnuplot not found";
+  const std::string tmp_name = ".plot.tmp." + std::to_string(::getpid());
+  const fs::path tmp = fs::path(dir) / tmp_name;
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) {
+    std::fprintf(stderr, "gaitlab: warning: cannot create %s: no PNGs\n", tmp.c_str());
+    return "gnuplot failed (cannot create " + tmp.string() + ")";
+  }
+  std::string defs = "outdir=" + GnuplotString(tmp_name) + ";";
+  for (const auto& [name, value] : vars) defs += name + "=" + value + ";";
+  const std::string cmd = "cd " + ShellQuote(dir) + " && gnuplot -e " + ShellQuote(defs) + " " +
+                          ShellQuote(script_path) + " >" + ShellQuote(script + ".log") + " 2>&1";
+  bool ok = std::system(cmd.c_str()) == 0;
+  if (ok) {
+    for (const auto& entry : fs::directory_iterator(tmp, ec)) {
+      fs::rename(entry.path(), fs::path(dir) / entry.path().filename(), ec);
+      if (ec) ok = false;
+    }
+  }
+  fs::remove_all(tmp, ec);
+  if (!ok) {
+    std::fprintf(stderr, "gaitlab: warning: gnuplot failed on %s (see %s)\n", script_path.c_str(), log.c_str());
+    return "gnuplot failed (see " + log + ")";
+  }
+  return "ok";
+}
 
 std::string RunGnuplot(const std::string& script_path) {
   const size_t slash = script_path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : script_path.substr(0, slash);
   const std::string name = slash == std::string::npos ? script_path : script_path.substr(slash + 1);
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
-    std::fprintf(stderr, "gaitlab: warning: gnuplot not found: no PNGs (data and %s are written)\n",
-                 script_path.c_str());
-    return "gnuplot not found";
-  }
+  if (!HaveGnuplot(script_path)) return "gnuplot not found";
   const std::string cmd =
       "cd " + ShellQuote(dir) + " && gnuplot " + ShellQuote(name) + " >" + ShellQuote(name + ".log") + " 2>&1";
   if (std::system(cmd.c_str()) != 0) {
