@@ -6,5 +6,11 @@ add_subdirectory(learn)
 # No project file refers to anything outside the repository.
 add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contained_test.sh ${PROJECT_SOURCE_DIR})
 
-# End-to-end CLI checks (JSON interface, bad-input errors).
-add_test(NAME CliEndToEnd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
+# End-to-end CLI checks, one entry per subcommand (test/cli/<name>_test.sh, helpers in
+# test/cli/lib.sh), so that a failure names the subcommand; Cli.errors holds the bad-input
+# checks shared by all of them.
+foreach(_cli info contact dynamics bench simulate learn fit table evaluate errors)
+  add_test(NAME Cli.${_cli}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)
+endforeach()

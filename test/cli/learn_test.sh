@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# gaitlab learn: a tiny run writes its outputs and a policy that simulate runs; an existing
+# checkpoint without --resume is refused; --resume of a finished run gives the same policy, and
+# with other settings is refused.
+# usage: learn_test.sh GAITLAB_BINARY SOURCE_DIR
+G=$1 SRC=$2
+source "$(dirname "$0")/lib.sh"
+
+L="$T/learn"
+# 2 updates: the learning curve holds a header, the initial policy and one row per update
+if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --threads 2 --out "$L" --quiet --json \
+     --set learn.settle=1.5 --set learn.validate=0 >"$T/learn.json" &&
+   json_has "$T/learn.json" initial_cost final_cost cost_reduction rollouts_per_second &&
+   for f in policy.json learning_curve.csv impedance.csv learn.json checkpoint.json; do [ -s "$L/$f" ] || exit 1; done &&
+   [ "$(wc -l <"$L/learning_curve.csv")" -eq 4 ] &&
+   "$G" simulate --speed 1 --duration 0.5 --params "$L/policy.json" --json >/dev/null; then
+  ok "learn"; else bad "learn"; fi
+expect_error "learn over a checkpoint" "checkpoint.json exists" "$G" learn --speed 1 --updates 2 --out "$L" --quiet
+cp "$L/policy.json" "$T/policy_first.json"
+if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --out "$L" --quiet --resume \
+     --set learn.settle=1.5 --set learn.validate=0 >/dev/null && cmp -s "$L/policy.json" "$T/policy_first.json"; then
+  ok "learn --resume of a finished run"; else bad "learn --resume of a finished run"; fi
+expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 3 --rollouts 4 \
+  --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
+finish
