@@ -508,11 +508,18 @@ TEST(Trot, TheDefaultPolicyForHyqIsTheUnscaledRcfProfile) {
   EXPECT_NEAR(s.stiffness, 1, 1e-3);
   EXPECT_NEAR(s.damping, 1, 1e-3);
   EXPECT_NEAR(s.trunk, 1, 1e-3);
+  // The RCF running trot of HyQ at 1 m/s (Barasuol et al., "A reactive controller framework for
+  // quadrupedal locomotion on challenging terrain", ICRA 2013; its running-trot profile at
+  // 1 m/s): step height 0.12 m, step frequency 1.9 Hz, duty factor 0.40.  The step length then
+  // follows from the stance relation L = V d / f (the foot moves back at the body speed while on
+  // the ground for d / f seconds): 0.4 / 1.9 = 0.2105 m.
   const TrotPolicy p = DefaultTrotPolicy(*Hyq(), HyqLegs(), 1.0);
-  const WcpgParams rcf = RcfTrotParams(1.0);
-  EXPECT_NEAR(p.wcpg.H, rcf.H, 1e-4);
-  EXPECT_NEAR(p.wcpg.f, rcf.f, 1e-3);
-  EXPECT_NEAR(p.wcpg.d, rcf.d, 1e-12);
+  EXPECT_NEAR(p.wcpg.H, 0.12, 1e-4);
+  EXPECT_NEAR(p.wcpg.f, 1.9, 1e-3);
+  EXPECT_NEAR(p.wcpg.d, 0.40, 1e-12);
+  EXPECT_NEAR(p.wcpg.V, 1.0, 1e-12);
+  EXPECT_NEAR(p.wcpg.EffectiveL(), 1.0 * 0.40 / 1.9, 1e-3 * 0.40 / 1.9);
+  EXPECT_NEAR(p.wcpg.StanceSpeed(), 1.0, 1e-3);
 }
 
 }  // namespace

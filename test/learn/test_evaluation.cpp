@@ -2,6 +2,7 @@
 #include "learn/evaluation.h"
 
 #include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -22,29 +23,61 @@ EvaluationOptions Short() {
   return o;
 }
 
-TEST(Evaluation, TheRcfDefaultScoresSixAndALimpPolicyPaysForItsFall) {
+TrotPolicy ScaledGains(TrotPolicy p, double k) {
+  std::vector<double> g = p.gains.Flatten();
+  for (double& x : g) x *= k;
+  p.gains.Unflatten(g);
+  return p;
+}
+
+// The six terms of a candidate (speed, energy, joint limits, torques, pitch/roll, control).
+std::vector<double> Terms(const TrotCost& c) {
+  return {c.speed, c.energy, c.joint_limits, c.torques, c.pitch_roll, c.control};
+}
+
+// The weights are 1 / (the first candidate's term), so what a candidate scores is its raw term
+// divided by the reference's.  Hence, with A the RCF default and B = A with 1.2 x the gains:
+//  - the reference's own terms are 1 each and it scores their number, 6, whichever policy it
+//    is (A in one evaluation, B in the other);
+//  - swapping the reference inverts each ratio: (B/A on A) x (A/B on B) = 1 term by term (no
+//    term here starts below its floor, TrotCostFloors, which would cap the weight);
+//  - the control term 1/2 sum (g / g_rcf)^2 of B on A is 1.2^2 times the reference's, and
+//    that of A on B 1 / 1.2^2;
+//  - a total is the sum of the six terms when it does not fall; a 1%-gain policy falls and
+//    pays fall_penalty x the reference's total on top, its control term (0.01)^2.
+TEST(Evaluation, TermsAreNormalisedOnTheFirstCandidatesRun) {
   const Legs legs(*Hyq());
-  const TrotPolicy rcf = DefaultTrotPolicy(*Hyq(), legs, 0.8);
-  TrotPolicy limp = rcf;
-  std::vector<double> g = limp.gains.Flatten();
-  for (double& x : g) x *= 0.01;
-  limp.gains.Unflatten(g);
-  const std::vector<EvaluationResult> r =
+  const TrotPolicy a = DefaultTrotPolicy(*Hyq(), legs, 0.8);
+  const TrotPolicy b = ScaledGains(a, 1.2);
+  const std::vector<EvaluationResult> on_a =
       EvaluatePolicies(Hyq(), PlantParams{}, TrotParams{}, {0.8},
-                       {{{"rcf", rcf}, {"same", rcf}, {"limp", limp}}}, Short());
-  ASSERT_EQ(r.size(), 3u);
-  ASSERT_FALSE(r[0].summary.fell);
-  // Six objectives of 1 each; the control cost is 1/2 sum (g/g_rcf)^2 normalised to 1 as well.
-  EXPECT_NEAR(r[0].cost.total, 6.0, 1e-12);
-  for (double t : {r[0].cost.speed, r[0].cost.energy, r[0].cost.joint_limits, r[0].cost.torques,
-                   r[0].cost.pitch_roll, r[0].cost.control})
-    EXPECT_NEAR(t, 1.0, 1e-12);
-  EXPECT_EQ(r[1].cost.total, r[0].cost.total);  // same policy, same deterministic run
-  EXPECT_EQ(r[1].label, "same");
-  EXPECT_TRUE(r[2].summary.fell);
-  EXPECT_GT(r[2].cost.total, 10 * 6.0);  // a fall costs fall_penalty x the RCF total and more
-  // Its control cost reflects the 1% gains: (0.01)^2 of the RCF's.
-  EXPECT_NEAR(r[2].cost.control, 1e-4, 1e-12);
+                       {{{"rcf", a}, {"stiff", b}, {"same", a}, {"limp", ScaledGains(a, 0.01)}}}, Short());
+  const std::vector<EvaluationResult> on_b =
+      EvaluatePolicies(Hyq(), PlantParams{}, TrotParams{}, {0.8}, {{{"rcf", b}, {"rcf default", a}}}, Short());
+  ASSERT_EQ(on_a.size(), 4u);
+  ASSERT_EQ(on_b.size(), 2u);
+  for (const EvaluationResult* r : {&on_a[0], &on_a[1], &on_a[2], &on_b[0], &on_b[1]})
+    ASSERT_FALSE(r->summary.fell) << r->label;
+
+  for (const EvaluationResult* ref : {&on_a[0], &on_b[0]}) {
+    for (double t : Terms(ref->cost)) EXPECT_NEAR(t, 1.0, 1e-12) << ref->label;
+    EXPECT_NEAR(ref->cost.total, 6.0, 1e-12) << ref->label;
+  }
+  const std::vector<double> b_on_a = Terms(on_a[1].cost), a_on_b = Terms(on_b[1].cost);
+  for (size_t i = 0; i < b_on_a.size(); ++i) EXPECT_NEAR(b_on_a[i] * a_on_b[i], 1.0, 1e-9) << "term " << i;
+  EXPECT_NEAR(on_a[1].cost.control, 1.2 * 1.2, 1e-12);
+  EXPECT_NEAR(on_b[1].cost.control, 1 / (1.2 * 1.2), 1e-12);
+  for (const EvaluationResult* r : {&on_a[1], &on_b[1]}) {
+    double sum = 0;
+    for (double t : Terms(r->cost)) sum += t;
+    EXPECT_NEAR(r->cost.total, sum, 1e-12 * sum) << r->label;
+  }
+
+  EXPECT_EQ(on_a[2].cost.total, on_a[0].cost.total);  // same policy, same deterministic run
+  EXPECT_EQ(on_a[2].label, "same");
+  EXPECT_TRUE(on_a[3].summary.fell);
+  EXPECT_GT(on_a[3].cost.total, Short().fall_penalty * 6.0);
+  EXPECT_NEAR(on_a[3].cost.control, 1e-4, 1e-12);
 }
 
 TEST(Evaluation, TheFirstCandidateMustBeTheRcfDefault) {

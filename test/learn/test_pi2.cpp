@@ -655,10 +655,19 @@ TEST(Pi2, ARestoredStateWithAMissingKeyIsAnErrorNamingIt) {
 // ---------------------------------------------------------------------------------------------
 // Options and problem validation
 
-TEST(Pi2, DefaultOptionsAreValid) {
+// The default eliteness is PI2's h = 10 (Theodorou, Buchli & Schaal, "A generalized path
+// integral control approach to reinforcement learning", JMLR 2010, and dmpbbo's costs_to_weights):
+// the best of the rollouts outweighs the worst by e^10, whatever the costs' scale, and the
+// middle one by e^5.
+TEST(Pi2, DefaultOptionsAreValidAndWeighTheBestRolloutE10TimesTheWorst) {
   std::string why;
   EXPECT_TRUE(Pi2Options{}.IsValid(&why)) << why;
-  EXPECT_EQ(Pi2Options{}.eliteness, 10.0);
+  for (double scale : {1e-3, 1.0, 250.0}) {
+    const Eigen::VectorXd w = Pi2Weights(scale * Eigen::Vector3d(0.0, 0.5, 1.0), Pi2Options{}.eliteness);
+    EXPECT_NEAR(std::log(w[0] / w[2]), 10.0, 1e-9) << "costs x " << scale;
+    EXPECT_NEAR(std::log(w[0] / w[1]), 5.0, 1e-9) << "costs x " << scale;
+    EXPECT_NEAR(w.sum(), 1.0, 1e-12);
+  }
 }
 
 TEST(Pi2, InvalidOptionsAreErrorsNamingTheField) {

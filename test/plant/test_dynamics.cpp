@@ -1,5 +1,6 @@
 // Plant dynamics queries: cross-checks between algorithms (mass matrix vs inverse dynamics vs
-// forward dynamics, bias at rest vs gravity through the COM Jacobians, foot Jacobian vs finite
+// forward dynamics, bias at rest vs gravity through the COM Jacobians, the velocity bias vs the
+// power of the mass-matrix rate, foot Jacobian vs finite
 // differences), round trips (ID∘FD), and a two-link pendulum against the manipulator equations
 // written out by hand.
 #include "plant/plant.h"
@@ -194,12 +195,45 @@ TEST(Dynamics, MassMatrixTimesAccelerationPlusBiasEqualsTheTorques) {
   }
 }
 
-TEST(Dynamics, BiasForcesAreInverseDynamicsWithZeroAcceleration) {
+// The velocity part of the bias, c(q, u) = h(q, u) - h(q, 0), does no net work on the kinetic
+// energy T = 1/2 u^T M(q) u: with no gravity and no torque M udot = -c, and T is conserved, so
+// 0 = dT/dt = u^T M udot + 1/2 u^T Mdot u, i.e.  u^T c = 1/2 u^T Mdot u.  Mdot is taken here by
+// central differences of MassMatrix() along the motion (joint angles advanced by qdot dt, the
+// base turned by omega dt; M does not depend on the base position): an expectation built from
+// the mass matrix alone, independent of the recursive inverse dynamics that computes h.
+TEST(Dynamics, VelocityPartOfTheBiasHasThePowerOfTheMassMatrixRate) {
   std::mt19937 rng(8);
-  Plant plant(Load(kHyq), InTheAir());
-  for (int trial = 0; trial < 10; ++trial) {
-    SetRandomState(&plant, rng);
-    EXPECT_LT(MaxAbsDiff(plant.BiasForces(), plant.InverseDynamics(Vector(plant.NumMobilities(), 0.0))), 1e-12);
+  for (bool fixed : {false, true}) {
+    Plant plant(Load(kHyq, fixed), InTheAir());
+    for (int trial = 0; trial < 10; ++trial) {
+      SetRandomState(&plant, rng);
+      const Vector u = plant.State().getU();
+      const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
+      const Transform X_GB = plant.BasePose();
+      const Vec3 w_GB = plant.BaseVelocity()[0];
+      const Vector h = plant.BiasForces();
+      plant.SetJointVelocities(Vector(plant.NumJoints(), 0.0));
+      if (!fixed) plant.SetBaseVelocity(SpatialVec(Vec3(0), Vec3(0)));
+      const Vector c = h - plant.BiasForces();
+      auto mass_at = [&](double dt) {
+        plant.SetJointPositions(q + dt * qd);
+        if (!fixed)
+          plant.SetBasePose(Transform(Rotation(w_GB.norm() * dt, SimTK::UnitVec3(w_GB)) * X_GB.R(), X_GB.p()));
+        return plant.MassMatrix();
+      };
+      const double dt = 1e-5;
+      const Matrix Mdot = (mass_at(dt) - mass_at(-dt)) / (2 * dt);
+      double power = 0, expected = 0, scale = 0;
+      for (int i = 0; i < u.size(); ++i) {
+        power += u[i] * c[i];
+        for (int k = 0; k < u.size(); ++k) {
+          expected += 0.5 * u[i] * Mdot(i, k) * u[k];
+          scale += std::abs(0.5 * u[i] * Mdot(i, k) * u[k]);
+        }
+      }
+      EXPECT_NEAR(power, expected, 1e-7 * scale) << (fixed ? "fixed" : "floating") << " base, trial " << trial;
+      EXPECT_GT(scale, 0.1);  // the identity is not trivially 0 = 0
+    }
   }
 }
 
