@@ -14,3 +14,17 @@ foreach(_cli info contact dynamics bench simulate learn fit table evaluate error
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
   set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# Known limitations and exploratory programs: built, never run by ctest.
+add_subdirectory(adhoc)
+
+# Google Benchmark programs of the hot paths (outside ctest), when libbenchmark is installed.
+option(GAITLAB_BUILD_BENCH "Build the Google Benchmark programs under test/bench" ON)
+if(GAITLAB_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: test/bench not built (Debian: libbenchmark-dev)")
+  endif()
+endif()
