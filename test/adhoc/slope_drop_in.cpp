@@ -16,29 +16,20 @@
 #include <cmath>
 #include <cstdio>
 
-#include "plant/plant.h"
 #include "lib/math.h"
-#include "test/plant/test_util.h"
+#include "test/plant/sled_run.h"
 
 int main() {
   using namespace gaitlab;
-  using SimTK::Vec3;
   const ContactParams c;
   const double theta = 0.8 * std::atan(c.static_friction);
-  PlantParams p;
-  p.ground.slope = theta;
-  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, theta), "sled"), p);
-  plant.PlaceOnGround(0.0);
-  const Vec3 down(-std::cos(theta), 0, -std::sin(theta));  // the surface rises along +x
-  const Vec3 start = plant.CenterOfMass();
-  const StepResult status = plant.Run(SimTK::Vector(0), 2.0);
-  if (!status.ok()) {
-    std::printf("sled run failed: %s\n", status.message.c_str());
+  const test_util::SlopeRun r = test_util::RunSled(theta, 2.0, 1.0);  // dropped in: anchors unloaded
+  if (!r.status.ok()) {
+    std::printf("sled run failed: %s\n", r.status.message.c_str());
     return 2;
   }
-  const double creep = ~(plant.CenterOfMass() - start) * down;
-  std::printf("slope %.2f deg (0.8 atan mu_s), dropped in: creep %.4e m in 2 s "
-              "(anchor deflection %.4e m; a stick would be < 1e-3 m)\n",
-              theta * 180 / kPi, creep, std::tan(theta) * c.stick_length);
-  return std::abs(creep) < 1e-3 ? 0 : 1;
+  std::printf("slope %.2f deg (0.8 atan mu_s), dropped in: creep %.4e m in 2 s (anchor deflection %.4e m; "
+              "a stick would be < 1e-3 m), speed trend %.3e m/s^2\n",
+              theta * 180 / kPi, r.creep, std::tan(theta) * c.stick_length, r.acceleration);
+  return std::abs(r.creep) < 1e-3 ? 0 : 1;
 }

@@ -13,6 +13,7 @@
 
 #include "plant/plant.h"
 #include "plant/scenarios.h"
+#include "test/plant/sled_run.h"
 #include "test/plant/test_util.h"
 
 namespace gaitlab {
@@ -20,6 +21,8 @@ namespace {
 
 using SimTK::Vec3;
 using SimTK::Vector;
+using test_util::RunSled;
+using test_util::SlopeRun;
 using test_util::kGravity;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -277,39 +280,6 @@ TEST(ContactDrop, MechanicalEnergyNeverIncreasesThroughBounces) {
 // ---------------------------------------------------------------------------------------------
 // Slope
 // ---------------------------------------------------------------------------------------------
-
-struct SlopeRun {
-  double creep = 0;         // m, down-slope displacement of the centre of mass
-  double acceleration = 0;  // m/s^2, least-squares slope of the down-slope speed after t_fit
-  StepResult status;
-};
-
-// A 10 kg sled (four spheres of 2 cm at the corners of a 30 x 20 cm rectangle, centre of mass
-// 2 cm above the ground) released at rest on ground inclined by theta, all four spheres
-// touching. Production configuration: default contact and integrator.
-// equilibrium = true: released at rest in static equilibrium (SettleAtStaticEquilibrium: Hertz
-// depth and friction anchors loaded with the static forces); false: dropped in at zero
-// penetration with unloaded anchors.
-SlopeRun RunSled(double theta, double duration, double t_fit, bool equilibrium = false) {
-  PlantParams p;
-  p.ground.slope = theta;
-  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, theta), "sled"), p);
-  plant.PlaceOnGround(0.0);
-  if (equilibrium) SettleAtStaticEquilibrium(plant);
-  const Vec3 down(-std::cos(theta), 0, -std::sin(theta));  // the surface rises along +x
-  const Vec3 start = plant.CenterOfMass();
-  test_util::LineFit fit;
-  SlopeRun out;
-  const int ticks = int(std::lround(duration / p.sim.control_period));
-  for (int k = 0; k < ticks; ++k) {
-    out.status = plant.Step(Vector(0));
-    if (!out.status.ok()) return out;
-    if (plant.Time() > t_fit) fit.Add(plant.Time(), ~plant.BaseVelocity()[1] * down);
-  }
-  out.creep = ~(plant.CenterOfMass() - start) * down;
-  out.acceleration = fit.n > 1 ? fit.Slope() : 0;
-  return out;
-}
 
 // Below the friction angle (0.8 atan(mu_s) = 36 deg with mu_s = 1) static friction holds the
 // sled released at rest: it creeps less than 1 mm in 2 s. (The elastic-anchor friction model
