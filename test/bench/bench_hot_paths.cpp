@@ -6,9 +6,11 @@
 //   ContactForces  one contact-force pass: the force on each of the four feet at that state;
 //   ControllerTick one TrotController::Compute in a steady trot (the plant's step is not timed);
 //   GpPredict      one speed-model GP prediction (10 outputs) at one input.
-// Figures are per call; compare them only on the same machine and build type (Release).
-#include <chrono>
+// Figures are per call; read the CPU column (Time also counts what other processes take of the
+// machine; for ControllerTick, Time is this thread's CPU time in Compute alone, and CPU includes
+// the untimed plant steps). Compare only on the same machine and build type (Release).
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -26,6 +28,12 @@ namespace {
 std::shared_ptr<const RobotModel> Hyq() {
   static const auto m = std::make_shared<const RobotModel>(LoadUrdf(GAITLAB_SOURCE_DIR "/data/robots/hyq/hyq.urdf"));
   return m;
+}
+
+double ThreadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 // HyQ standing in its home posture, settled for 0.3 s under the joint hold.
@@ -55,7 +63,8 @@ void BM_ContactForces(benchmark::State& st) {
 BENCHMARK(BM_ContactForces);
 
 // The trot at 1 m/s as RunTrot starts it: start posture, 0.3 s of hold, then 1 s of trot before
-// timing; each timed call is one real tick, the plant stepped in between (untimed).
+// timing; each timed call is one real tick, the plant stepped in between (untimed). The manual
+// time is this thread's CPU time, so that other processes on the machine do not inflate it.
 void BM_ControllerTick(benchmark::State& st) {
   Plant plant(Hyq(), PlantParams{});
   const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), Legs(*Hyq()), 1.0);
@@ -67,10 +76,9 @@ void BM_ControllerTick(benchmark::State& st) {
   ctrl.Reset(plant);
   for (int k = 0; k < 1000; ++k) plant.Step(ctrl.Compute(plant));
   for (auto _ : st) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = ThreadCpuSeconds();
     const SimTK::Vector& tau = ctrl.Compute(plant);
-    const auto t1 = std::chrono::steady_clock::now();
-    st.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
+    st.SetIterationTime(ThreadCpuSeconds() - t0);
     if (!plant.Step(tau).ok()) st.SkipWithError("the trot diverged");
   }
 }
