@@ -6,5 +6,25 @@ add_subdirectory(learn)
 # No project file refers to anything outside the repository.
 add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contained_test.sh ${PROJECT_SOURCE_DIR})
 
-# End-to-end CLI checks (JSON interface, bad-input errors).
-add_test(NAME CliEndToEnd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
+# End-to-end CLI checks, one entry per subcommand (test/cli/<name>_test.sh, helpers in
+# test/cli/lib.sh), so that a failure names the subcommand; Cli.errors holds the bad-input
+# checks shared by all of them.
+foreach(_cli info contact dynamics bench simulate learn fit table evaluate errors)
+  add_test(NAME Cli.${_cli}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Known limitations and exploratory programs: built, never run by ctest.
+add_subdirectory(adhoc)
+
+# Google Benchmark programs of the hot paths (outside ctest), when libbenchmark is installed.
+option(GAITLAB_BUILD_BENCH "Build the Google Benchmark programs under test/bench" ON)
+if(GAITLAB_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: test/bench not built (Debian: libbenchmark-dev)")
+  endif()
+endif()
