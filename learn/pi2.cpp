@@ -9,6 +9,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "lib/format.h"
+#include "lib/json.h"
 #include "lib/parallel.h"
 #include "lib/random.h"
 
@@ -18,12 +20,6 @@ namespace {
 
 constexpr std::uint32_t kSampleStream = 1;  // stream `a` of the exploration noise
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string Num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
 
 // ---- bounds
 
@@ -63,7 +59,8 @@ Eigen::MatrixXd BoundCovariance(const Eigen::MatrixXd& c_in, double lo, double h
   return 0.5 * (out + out.transpose());
 }
 
-// ---- json helpers (infinite bounds are written as the strings "inf" / "-inf")
+// ---- json: the lib/json.h readers, except that bounds and rollout results may hold infinite
+// values, written as the strings "inf" / "-inf" (JSON has no infinity); those are read here.
 
 Json VectorToJson(const Eigen::VectorXd& v) {
   Json a = Json::array();
@@ -77,25 +74,10 @@ Json VectorToJson(const Eigen::VectorXd& v) {
   return a;
 }
 
-Json MatrixToJson(const Eigen::MatrixXd& m) {
-  Json a = Json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    Json row = Json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    a.push_back(row);
-  }
-  return a;
-}
-
-const Json& Key(const Json& j, const char* key, const std::string& where) {
-  Require(j.is_object(), "PI2 state: " + where + " must be an object");
-  auto it = j.find(key);
-  Require(it != j.end(), "PI2 state: missing key " + where + "." + key);
-  return *it;
-}
-
-Eigen::VectorXd VectorFromJson(const Json& a, const std::string& where) {
-  Require(a.is_array(), "PI2 state: " + where + " must be a list of numbers");
+// A list of numbers where "inf" and "-inf" stand for the infinities.
+Eigen::VectorXd VectorWithInfFromJson(const Json& a, const std::string& where) {
+  Require(a.is_array(), where + " must be a list of numbers");
+  Require(a.size() <= kJsonMaxArray, where + " has too many elements (" + std::to_string(a.size()) + ")");
   Eigen::VectorXd v(static_cast<int>(a.size()));
   for (size_t i = 0; i < a.size(); ++i) {
     const Json& x = a[i];
@@ -104,29 +86,24 @@ Eigen::VectorXd VectorFromJson(const Json& a, const std::string& where) {
     } else if (x.is_string() && (x == "inf" || x == "-inf")) {
       v[static_cast<int>(i)] = x == "inf" ? kInf : -kInf;
     } else {
-      throw Error("PI2 state: " + where + " must be a list of numbers");
+      throw Error(where + " must be a list of numbers");
     }
   }
   return v;
 }
 
-Eigen::MatrixXd MatrixFromJson(const Json& a, const std::string& where) {
-  Require(a.is_array(), "PI2 state: " + where + " must be a list of rows");
+// The same for a list of rows of one length.
+Eigen::MatrixXd MatrixWithInfFromJson(const Json& a, const std::string& where) {
+  Require(a.is_array(), where + " must be a list of rows");
   const int rows = static_cast<int>(a.size());
-  const int cols = rows > 0 ? static_cast<int>(a[0].size()) : 0;
-  Eigen::MatrixXd m(rows, cols);
+  Eigen::MatrixXd m;
   for (int r = 0; r < rows; ++r) {
-    const Eigen::VectorXd row = VectorFromJson(a[r], where);
-    Require(row.size() == cols, "PI2 state: " + where + " has rows of different lengths");
+    const Eigen::VectorXd row = VectorWithInfFromJson(a[r], where + "[" + std::to_string(r) + "]");
+    if (r == 0) m.resize(rows, row.size());
+    Require(row.size() == m.cols(), where + " has rows of different lengths");
     m.row(r) = row.transpose();
   }
   return m;
-}
-
-int IntFromJson(const Json& j, const char* key, const std::string& where) {
-  const Json& x = Key(j, key, where);
-  Require(x.is_number_integer(), "PI2 state: " + where + "." + key + " must be an integer");
-  return x.get<int>();
 }
 
 Json ResultToJson(const Pi2RolloutCost& r) {
@@ -134,19 +111,19 @@ Json ResultToJson(const Pi2RolloutCost& r) {
               {"group_costs", VectorToJson(r.group_costs)},
               {"step_costs", VectorToJson(r.step_costs)},
               {"terminal_cost", r.terminal_cost},
-              {"activations", MatrixToJson(r.activations)}};
+              {"activations", ToJson(r.activations)}};
 }
 
 Pi2RolloutCost ResultFromJson(const Json& j, const std::string& where) {
   Pi2RolloutCost r;
-  const Json& cost = Key(j, "cost", where);
-  const Json& terminal = Key(j, "terminal_cost", where);
-  Require(cost.is_number() && terminal.is_number(), "PI2 state: " + where + " costs must be numbers");
+  const Json& cost = JsonField(j, "cost", where);
+  const Json& terminal = JsonField(j, "terminal_cost", where);
+  Require(cost.is_number() && terminal.is_number(), where + " costs must be numbers");
   r.cost = cost.get<double>();
   r.terminal_cost = terminal.get<double>();
-  r.step_costs = VectorFromJson(Key(j, "step_costs", where), where + ".step_costs");
-  r.activations = MatrixFromJson(Key(j, "activations", where), where + ".activations");
-  if (j.contains("group_costs")) r.group_costs = VectorFromJson(j["group_costs"], where + ".group_costs");
+  r.step_costs = VectorWithInfFromJson(JsonField(j, "step_costs", where), where + ".step_costs");
+  r.activations = MatrixWithInfFromJson(JsonField(j, "activations", where), where + ".activations");
+  if (j.contains("group_costs")) r.group_costs = VectorWithInfFromJson(j["group_costs"], where + ".group_costs");
   return r;
 }
 
@@ -158,37 +135,37 @@ Pi2RolloutCost ResultFromJson(const Json& j, const std::string& where) {
 bool Pi2Options::IsValid(std::string* why) const {
   if (mode != "episodic" && mode != "time_dependent")
     return Fail(why, "mode must be \"episodic\" or \"time_dependent\" (got \"" + mode + "\")");
-  if (rollouts < 2) return Fail(why, "rollouts must be at least 2 (got " + Num(rollouts) + ")");
+  if (rollouts < 2) return Fail(why, "rollouts must be at least 2 (got " + FormatNumber(rollouts) + ")");
   if (reused < 0 || reused > rollouts / 2)
-    return Fail(why, "reused must be in [0, rollouts/2] = [0, " + Num(rollouts / 2) + "] (got " +
-                         Num(reused) + ")");
-  if (updates < 0) return Fail(why, "updates must be >= 0 (got " + Num(updates) + ")");
+    return Fail(why, "reused must be in [0, rollouts/2] = [0, " + FormatNumber(rollouts / 2) + "] (got " +
+                         FormatNumber(reused) + ")");
+  if (updates < 0) return Fail(why, "updates must be >= 0 (got " + FormatNumber(updates) + ")");
   if (!(eliteness > 0) || !std::isfinite(eliteness))
-    return Fail(why, "eliteness must be > 0 (got " + Num(eliteness) + ")");
-  if (seed < 0) return Fail(why, "seed must be >= 0 (got " + Num(seed) + ")");
+    return Fail(why, "eliteness must be > 0 (got " + FormatNumber(eliteness) + ")");
+  if (seed < 0) return Fail(why, "seed must be >= 0 (got " + FormatNumber(seed) + ")");
   if (!(initial_stddev > 0) || !std::isfinite(initial_stddev))
-    return Fail(why, "initial_stddev must be > 0 (got " + Num(initial_stddev) + ")");
+    return Fail(why, "initial_stddev must be > 0 (got " + FormatNumber(initial_stddev) + ")");
   if (noise_schedule != "constant" && noise_schedule != "geometric" && noise_schedule != "linear")
     return Fail(why, "noise_schedule must be \"constant\", \"geometric\" or \"linear\" (got \"" +
                          noise_schedule + "\")");
   if (!(noise_decay > 0 && noise_decay <= 1))
-    return Fail(why, "noise_decay must be in (0, 1] (got " + Num(noise_decay) + ")");
+    return Fail(why, "noise_decay must be in (0, 1] (got " + FormatNumber(noise_decay) + ")");
   if (!(noise_floor > 0 && noise_floor <= 1))
-    return Fail(why, "noise_floor must be in (0, 1] (got " + Num(noise_floor) + ")");
+    return Fail(why, "noise_floor must be in (0, 1] (got " + FormatNumber(noise_floor) + ")");
   if (!(covariance_learning_rate > 0 && covariance_learning_rate <= 1))
     return Fail(why, "covariance_learning_rate must be in (0, 1] (got " +
-                         Num(covariance_learning_rate) + ")");
+                         FormatNumber(covariance_learning_rate) + ")");
   if (!(covariance_min_stddev_ratio > 0) || !std::isfinite(covariance_min_stddev_ratio))
     return Fail(why, "covariance_min_stddev_ratio must be > 0 (got " +
-                         Num(covariance_min_stddev_ratio) + ")");
+                         FormatNumber(covariance_min_stddev_ratio) + ")");
   if (!(covariance_max_stddev_ratio >= covariance_min_stddev_ratio) ||
       !std::isfinite(covariance_max_stddev_ratio))
     return Fail(why, "covariance_max_stddev_ratio must be finite and >= covariance_min_stddev_ratio (got " +
-                         Num(covariance_max_stddev_ratio) + ")");
+                         FormatNumber(covariance_max_stddev_ratio) + ")");
   if (bound_handling != "reflect" && bound_handling != "clip")
     return Fail(why, "bound_handling must be \"reflect\" or \"clip\" (got \"" + bound_handling + "\")");
   if (!(control_cost_weight >= 0) || !std::isfinite(control_cost_weight))
-    return Fail(why, "control_cost_weight must be >= 0 (got " + Num(control_cost_weight) + ")");
+    return Fail(why, "control_cost_weight must be >= 0 (got " + FormatNumber(control_cost_weight) + ")");
   return true;
 }
 
@@ -323,12 +300,12 @@ void Pi2Optimizer::Init() {
             "invalid Pi2Problem: initial_mean of parameter " + name(j) + " is not finite");
     Require(p.scale[j] > 0 && std::isfinite(p.scale[j]),
             "invalid Pi2Problem: scale of parameter " + name(j) + " must be > 0 (got " +
-                Num(p.scale[j]) + ")");
+                FormatNumber(p.scale[j]) + ")");
     Require(!std::isnan(p.lower[j]) && !std::isnan(p.upper[j]) && p.lower[j] <= p.upper[j],
             "invalid Pi2Problem: lower > upper for parameter " + name(j));
     Require(p.lower[j] <= p.initial_mean[j] && p.initial_mean[j] <= p.upper[j],
             "invalid Pi2Problem: initial_mean of parameter " + name(j) + " (" +
-                Num(p.initial_mean[j]) + ") is outside [lower, upper]");
+                FormatNumber(p.initial_mean[j]) + ") is outside [lower, upper]");
   }
   Require(p.group_of.empty() || static_cast<int>(p.group_of.size()) == n,
           "invalid Pi2Problem: group_of has " + std::to_string(p.group_of.size()) + " entries, expected " +
@@ -363,6 +340,11 @@ double Pi2Optimizer::ScheduleStddev(int update) const {
     factor = o.updates > 0 ? 1.0 - static_cast<double>(update) / o.updates : 0.0;
   }
   return o.initial_stddev * std::max(o.noise_floor, factor);
+}
+
+Eigen::VectorXd Pi2Optimizer::ControlCostDiagonal() const {
+  // R = w diag(1/s^2) of the control cost 1/2 theta^T R theta.
+  return options_.control_cost_weight * problem_.scale.cwiseInverse().cwiseAbs2();
 }
 
 Eigen::MatrixXd Pi2Optimizer::Covariance() const {
@@ -408,179 +390,197 @@ void Pi2Optimizer::PrepareSamples() {
   }
 }
 
-Pi2UpdateSummary Pi2Optimizer::Update(const std::vector<Pi2RolloutCost>& results) {
-  const int n = dimension();
+std::vector<const Pi2RolloutCost*> Pi2Optimizer::SlotResults(const std::vector<Pi2RolloutCost>& results) const {
+  // The result used for each slot: the caller's, or the stored one of a reused sample.
   const int k_total = options_.rollouts;
   Require(static_cast<int>(results.size()) == k_total,
           "Pi2Optimizer::Update: got " + std::to_string(results.size()) + " results for " +
               std::to_string(k_total) + " samples");
-  const bool episodic = options_.mode == "episodic";
-
-  // The result used for each slot: the caller's, or the stored one of a reused sample.
   std::vector<const Pi2RolloutCost*> res(k_total);
   for (int k = 0; k < k_total; ++k) {
     res[k] = samples_[k].needs_evaluation ? &results[k] : &elites_[k].result;
   }
+  return res;
+}
+
+int Pi2Optimizer::StepCount(const std::vector<const Pi2RolloutCost*>& res) const {
+  // Time-dependent mode: checks that every rollout has the same steps and basis shape; returns N.
+  const int n = dimension();
   int n_steps = 0;
-  if (!episodic) {
-    for (int k = 0; k < k_total; ++k) {
-      const Pi2RolloutCost& r = *res[k];
-      const std::string where = "Pi2Optimizer::Update: rollout " + std::to_string(k);
-      Require(r.step_costs.size() >= 1, where + " has no step costs (time_dependent mode)");
-      if (k == 0) n_steps = static_cast<int>(r.step_costs.size());
-      Require(r.step_costs.size() == n_steps,
-              where + " has " + std::to_string(r.step_costs.size()) + " steps, rollout 0 has " +
-                  std::to_string(n_steps));
-      Require(r.activations.rows() == n_steps && r.activations.cols() == n,
-              where + ": activations are " + std::to_string(r.activations.rows()) + "x" +
-                  std::to_string(r.activations.cols()) + ", expected " + std::to_string(n_steps) +
-                  "x" + std::to_string(n));
-      Require(r.activations.allFinite(), where + ": activations are not finite");
+  for (int k = 0; k < static_cast<int>(res.size()); ++k) {
+    const Pi2RolloutCost& r = *res[k];
+    const std::string where = "Pi2Optimizer::Update: rollout " + std::to_string(k);
+    Require(r.step_costs.size() >= 1, where + " has no step costs (time_dependent mode)");
+    if (k == 0) n_steps = static_cast<int>(r.step_costs.size());
+    Require(r.step_costs.size() == n_steps,
+            where + " has " + std::to_string(r.step_costs.size()) + " steps, rollout 0 has " +
+                std::to_string(n_steps));
+    Require(r.activations.rows() == n_steps && r.activations.cols() == n,
+            where + ": activations are " + std::to_string(r.activations.rows()) + "x" +
+                std::to_string(r.activations.cols()) + ", expected " + std::to_string(n_steps) +
+                "x" + std::to_string(n));
+    Require(r.activations.allFinite(), where + ": activations are not finite");
+  }
+  return n_steps;
+}
+
+Pi2Optimizer::Step Pi2Optimizer::EpisodicStep(const std::vector<const Pi2RolloutCost*>& res,
+                                              const std::vector<Eigen::VectorXd>& eps) const {
+  // Episodic (PI^BB) step: weights from the total costs, per-group mean moves, fresh-sample covariance.
+  const int n = dimension();
+  const int k_total = options_.rollouts;
+  const Eigen::VectorXd& scale = problem_.scale;
+  const Eigen::VectorXd r_diag = ControlCostDiagonal();
+  const bool control = options_.control_cost_weight > 0;
+  Step st(n, k_total);
+  for (int k = 0; k < k_total; ++k) {
+    st.costs[k] = res[k]->cost;
+    if (control) st.costs[k] += 0.5 * samples_[k].theta.dot(r_diag.cwiseProduct(samples_[k].theta));
+  }
+  st.weights = Pi2Weights(st.costs, options_.eliteness);
+  const int n_groups = problem_.num_groups();
+  if (n_groups == 1) {
+    for (int k = 0; k < k_total; ++k) st.delta += st.weights[k] * eps[k];
+  } else {
+    for (int g = 0; g < n_groups; ++g) {
+      if (!GroupActive(g, update_)) continue;
+      Eigen::VectorXd gc(k_total);
+      for (int k = 0; k < k_total; ++k) {
+        const Pi2RolloutCost& r = *res[k];
+        Require(r.group_costs.size() == 0 || r.group_costs.size() == n_groups,
+                "Pi2Optimizer::Update: rollout " + std::to_string(k) + " has " +
+                    std::to_string(r.group_costs.size()) + " group costs, expected " + std::to_string(n_groups));
+        gc[k] = (r.group_costs.size() == 0 ? r.cost : r.group_costs[g]) + (st.costs[k] - r.cost);
+      }
+      const Eigen::VectorXd wg = Pi2Weights(gc, options_.eliteness);
+      for (int k = 0; k < k_total; ++k)
+        for (int j = 0; j < n; ++j)
+          if (GroupOf(j) == g) st.delta[j] += wg[k] * eps[k][j];
     }
   }
-
-  Pi2UpdateSummary sum;
-  sum.update = update_;
-  sum.mean_before = mean_;
-  sum.covariance_before = Covariance();
-  const Eigen::VectorXd& scale = problem_.scale;
-  const Eigen::VectorXd r_diag =
-      options_.control_cost_weight * scale.cwiseInverse().cwiseAbs2();  // R = w diag(1/s^2)
-  const bool control = options_.control_cost_weight > 0;
-
-  std::vector<Eigen::VectorXd> eps(k_total);
-  for (int k = 0; k < k_total; ++k) eps[k] = samples_[k].theta - mean_;
-
-  Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
   // Covariance estimate (scaled units) from the *fresh* samples only, their weights renormalised:
   // a reused elite sits next to the new mean with a large weight and would collapse it.
-  Eigen::MatrixXd cov_samples = Eigen::MatrixXd::Zero(n, n);
-  double cov_weight = 0.0;
-  Eigen::VectorXd costs(k_total), weights(k_total);
-
-  if (episodic) {
-    for (int k = 0; k < k_total; ++k) {
-      costs[k] = res[k]->cost;
-      if (control) costs[k] += 0.5 * samples_[k].theta.dot(r_diag.cwiseProduct(samples_[k].theta));
-    }
-    weights = Pi2Weights(costs, options_.eliteness);
-    const int n_groups = problem_.num_groups();
-    if (n_groups == 1) {
-      for (int k = 0; k < k_total; ++k) delta += weights[k] * eps[k];
-    } else {
-      for (int g = 0; g < n_groups; ++g) {
-        if (!GroupActive(g, update_)) continue;
-        Eigen::VectorXd gc(k_total);
-        for (int k = 0; k < k_total; ++k) {
-          const Pi2RolloutCost& r = *res[k];
-          Require(r.group_costs.size() == 0 || r.group_costs.size() == n_groups,
-                  "Pi2Optimizer::Update: rollout " + std::to_string(k) + " has " +
-                      std::to_string(r.group_costs.size()) + " group costs, expected " + std::to_string(n_groups));
-          gc[k] = (r.group_costs.size() == 0 ? r.cost : r.group_costs[g]) + (costs[k] - r.cost);
-        }
-        const Eigen::VectorXd wg = Pi2Weights(gc, options_.eliteness);
-        for (int k = 0; k < k_total; ++k)
-          for (int j = 0; j < n; ++j)
-            if (GroupOf(j) == g) delta[j] += wg[k] * eps[k][j];
-      }
-    }
-    for (int k = 0; k < k_total; ++k) {
-      if (weights[k] == 0) continue;
-      if (samples_[k].reused) continue;
-      const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
-      cov_samples += weights[k] * e * e.transpose();
-      cov_weight += weights[k];
-    }
-  } else {
-    const Eigen::MatrixXd sigma = Covariance();
-    const int n_blocks = static_cast<int>(problem_.block_sizes.size());
-    // Projected noise M_ik eps_k for every rollout k and step i.
-    std::vector<Eigen::MatrixXd> projected(k_total, Eigen::MatrixXd::Zero(n_steps, n));
-    Eigen::MatrixXd cost_to_go(n_steps, k_total);
-    for (int k = 0; k < k_total; ++k) {
-      const Pi2RolloutCost& r = *res[k];
-      Eigen::VectorXd control_cost = Eigen::VectorXd::Zero(n_steps);
-      for (int i = 0; i < n_steps; ++i) {
-        int start = 0;
-        for (int b = 0; b < n_blocks; ++b) {
-          const int size = problem_.block_sizes[b];
-          const Eigen::VectorXd g = r.activations.row(i).segment(start, size).transpose();
-          const Eigen::VectorXd sg = sigma.block(start, start, size, size) * g;
-          const double d = g.dot(sg);
-          if (d > 1e-300) {
-            projected[k].row(i).segment(start, size) =
-                (sg * (g.dot(eps[k].segment(start, size)) / d)).transpose();
-          }
-          start += size;
-        }
-        if (control) {
-          const Eigen::VectorXd th = mean_ + projected[k].row(i).transpose();
-          control_cost[i] = 0.5 * th.dot(r_diag.cwiseProduct(th));
-        }
-      }
-      // S_i = phi + sum_{j>=i} q_j + sum_{j>=i+1} control_j, accumulated backwards.
-      double q_acc = r.terminal_cost, c_acc = 0.0;
-      for (int i = n_steps - 1; i >= 0; --i) {
-        q_acc += r.step_costs[i];
-        cost_to_go(i, k) = q_acc + c_acc;
-        c_acc += control_cost[i];
-      }
-    }
-    sum.step_weights.resize(n_steps, k_total);
-    Eigen::MatrixXd step_updates = Eigen::MatrixXd::Zero(n_steps, n);
-    Eigen::MatrixXd mean_activation = Eigen::MatrixXd::Zero(n_steps, n);
-    for (int i = 0; i < n_steps; ++i) {
-      const Eigen::VectorXd p = Pi2Weights(cost_to_go.row(i).transpose(), options_.eliteness);
-      sum.step_weights.row(i) = p.transpose();
-      const double time_weight = static_cast<double>(n_steps - i);
-      for (int k = 0; k < k_total; ++k) {
-        mean_activation.row(i) += res[k]->activations.row(i).cwiseAbs() / k_total;
-        if (p[k] == 0) continue;
-        step_updates.row(i) += p[k] * projected[k].row(i);
-        if (options_.covariance_adaptation && !samples_[k].reused) {
-          const Eigen::VectorXd e = projected[k].row(i).transpose().cwiseQuotient(scale);
-          cov_samples += (time_weight * p[k]) * e * e.transpose();
-          cov_weight += time_weight * p[k];
-        }
-      }
-    }
-    delta = Pi2TemporalAverage(step_updates, mean_activation);
-    costs = cost_to_go.row(0).transpose();
-    weights = sum.step_weights.row(0).transpose();
-  }
-
-  const bool any_weight = weights.sum() > 0;
-  if (any_weight) {
-    mean_ += delta;
-    for (int j = 0; j < n; ++j) mean_[j] = std::clamp(mean_[j], problem_.lower[j], problem_.upper[j]);
-    if (options_.covariance_adaptation && cov_weight > 0) {
-      cov_samples /= cov_weight;
-      const double lr = options_.covariance_learning_rate;
-      const Eigen::MatrixXd blended = (1.0 - lr) * scaled_cov_ + lr * cov_samples;
-      scaled_cov_ = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
-                                    options_.covariance_max_stddev_ratio * options_.initial_stddev,
-                                    options_.covariance_diagonal_only);
-    }
-  }
-
-  // Summary of this update.
-  sum.costs.assign(costs.data(), costs.data() + k_total);
-  sum.weights.assign(weights.data(), weights.data() + k_total);
-  sum.effective_sample_size = EffectiveSampleSize(weights);
   for (int k = 0; k < k_total; ++k) {
-    if (samples_[k].reused) ++sum.reused_rollouts;
-    if (samples_[k].needs_evaluation) ++sum.evaluated_rollouts;
-    if (!std::isfinite(costs[k])) {
-      ++sum.failed_rollouts;
-    } else if (sum.best_rollout < 0 || costs[k] < sum.best_cost) {
-      sum.best_rollout = k;
-      sum.best_cost = costs[k];
+    if (st.weights[k] == 0) continue;
+    if (samples_[k].reused) continue;
+    const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
+    st.cov_samples += st.weights[k] * e * e.transpose();
+    st.cov_weight += st.weights[k];
+  }
+  return st;
+}
+
+void Pi2Optimizer::ProjectedNoise(const std::vector<const Pi2RolloutCost*>& res,
+                                  const std::vector<Eigen::VectorXd>& eps, int n_steps,
+                                  std::vector<Eigen::MatrixXd>* projected, Eigen::MatrixXd* cost_to_go) const {
+  // Time-dependent mode: the projected noise M_ik eps_k and the cost-to-go S_ik of every rollout and step.
+  const int n = dimension();
+  const int k_total = options_.rollouts;
+  const Eigen::VectorXd r_diag = ControlCostDiagonal();
+  const bool control = options_.control_cost_weight > 0;
+  const Eigen::MatrixXd sigma = Covariance();
+  const int n_blocks = static_cast<int>(problem_.block_sizes.size());
+  projected->assign(k_total, Eigen::MatrixXd::Zero(n_steps, n));
+  cost_to_go->resize(n_steps, k_total);
+  for (int k = 0; k < k_total; ++k) {
+    const Pi2RolloutCost& r = *res[k];
+    Eigen::VectorXd control_cost = Eigen::VectorXd::Zero(n_steps);
+    for (int i = 0; i < n_steps; ++i) {
+      int start = 0;
+      for (int b = 0; b < n_blocks; ++b) {
+        const int size = problem_.block_sizes[b];
+        const Eigen::VectorXd g = r.activations.row(i).segment(start, size).transpose();
+        const Eigen::VectorXd sg = sigma.block(start, start, size, size) * g;
+        const double d = g.dot(sg);
+        if (d > 1e-300) {
+          (*projected)[k].row(i).segment(start, size) =
+              (sg * (g.dot(eps[k].segment(start, size)) / d)).transpose();
+        }
+        start += size;
+      }
+      if (control) {
+        const Eigen::VectorXd th = mean_ + (*projected)[k].row(i).transpose();
+        control_cost[i] = 0.5 * th.dot(r_diag.cwiseProduct(th));
+      }
+    }
+    // S_i = phi + sum_{j>=i} q_j + sum_{j>=i+1} control_j, accumulated backwards.
+    double q_acc = r.terminal_cost, c_acc = 0.0;
+    for (int i = n_steps - 1; i >= 0; --i) {
+      q_acc += r.step_costs[i];
+      (*cost_to_go)(i, k) = q_acc + c_acc;
+      c_acc += control_cost[i];
     }
   }
+}
 
+Pi2Optimizer::Step Pi2Optimizer::TimeDependentStep(const std::vector<const Pi2RolloutCost*>& res,
+                                                   const std::vector<Eigen::VectorXd>& eps, int n_steps) const {
+  // Time-dependent (PI2) step: per-step weights and projected updates, averaged over time.
+  const int n = dimension();
+  const int k_total = options_.rollouts;
+  const Eigen::VectorXd& scale = problem_.scale;
+  std::vector<Eigen::MatrixXd> projected;
+  Eigen::MatrixXd cost_to_go;
+  ProjectedNoise(res, eps, n_steps, &projected, &cost_to_go);
+  Step st(n, k_total);
+  st.step_weights.resize(n_steps, k_total);
+  Eigen::MatrixXd step_updates = Eigen::MatrixXd::Zero(n_steps, n);
+  Eigen::MatrixXd mean_activation = Eigen::MatrixXd::Zero(n_steps, n);
+  for (int i = 0; i < n_steps; ++i) {
+    const Eigen::VectorXd p = Pi2Weights(cost_to_go.row(i).transpose(), options_.eliteness);
+    st.step_weights.row(i) = p.transpose();
+    const double time_weight = static_cast<double>(n_steps - i);
+    for (int k = 0; k < k_total; ++k) {
+      mean_activation.row(i) += res[k]->activations.row(i).cwiseAbs() / k_total;
+      if (p[k] == 0) continue;
+      step_updates.row(i) += p[k] * projected[k].row(i);
+      if (options_.covariance_adaptation && !samples_[k].reused) {
+        const Eigen::VectorXd e = projected[k].row(i).transpose().cwiseQuotient(scale);
+        st.cov_samples += (time_weight * p[k]) * e * e.transpose();
+        st.cov_weight += time_weight * p[k];
+      }
+    }
+  }
+  st.delta = Pi2TemporalAverage(step_updates, mean_activation);
+  st.costs = cost_to_go.row(0).transpose();
+  st.weights = st.step_weights.row(0).transpose();
+  return st;
+}
+
+void Pi2Optimizer::ApplyStep(Step* st) {
+  // Moves the mean (clipped into the box) and, with adaptation, blends the covariance estimate in.
+  if (!(st->weights.sum() > 0)) return;  // every rollout failed: keep mean and covariance
+  const int n = dimension();
+  mean_ += st->delta;
+  for (int j = 0; j < n; ++j) mean_[j] = std::clamp(mean_[j], problem_.lower[j], problem_.upper[j]);
+  if (options_.covariance_adaptation && st->cov_weight > 0) {
+    st->cov_samples /= st->cov_weight;
+    const double lr = options_.covariance_learning_rate;
+    const Eigen::MatrixXd blended = (1.0 - lr) * scaled_cov_ + lr * st->cov_samples;
+    scaled_cov_ = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
+                                  options_.covariance_max_stddev_ratio * options_.initial_stddev,
+                                  options_.covariance_diagonal_only);
+  }
+}
+
+void Pi2Optimizer::CountRollouts(const Eigen::VectorXd& costs, Pi2UpdateSummary* sum) const {
+  // Summary bookkeeping: reused, evaluated and failed slots, and the best finite cost.
+  for (int k = 0; k < static_cast<int>(costs.size()); ++k) {
+    if (samples_[k].reused) ++sum->reused_rollouts;
+    if (samples_[k].needs_evaluation) ++sum->evaluated_rollouts;
+    if (!std::isfinite(costs[k])) {
+      ++sum->failed_rollouts;
+    } else if (sum->best_rollout < 0 || costs[k] < sum->best_cost) {
+      sum->best_rollout = k;
+      sum->best_cost = costs[k];
+    }
+  }
+}
+
+void Pi2Optimizer::KeepElites(const Eigen::VectorXd& costs, const std::vector<const Pi2RolloutCost*>& res) {
   // The best `reused` samples with finite costs, in order of cost (ties: lower slot first).
   std::vector<int> order;
-  for (int k = 0; k < k_total; ++k)
+  for (int k = 0; k < static_cast<int>(costs.size()); ++k)
     if (std::isfinite(costs[k])) order.push_back(k);
   std::stable_sort(order.begin(), order.end(), [&costs](int a, int b) { return costs[a] < costs[b]; });
   order.resize(std::min<size_t>(order.size(), static_cast<size_t>(options_.reused)));
@@ -597,12 +597,37 @@ Pi2UpdateSummary Pi2Optimizer::Update(const std::vector<Pi2RolloutCost>& results
     next.push_back(std::move(e));
   }
   elites_ = std::move(next);
+}
+
+Pi2UpdateSummary Pi2Optimizer::Update(const std::vector<Pi2RolloutCost>& results) {
+  // One update: the step from the results, the new mean and covariance, the elites, the next samples.
+  const std::vector<const Pi2RolloutCost*> res = SlotResults(results);
+  const bool episodic = options_.mode == "episodic";
+  const int n_steps = episodic ? 0 : StepCount(res);
+
+  Pi2UpdateSummary sum;
+  sum.update = update_;
+  sum.mean_before = mean_;
+  sum.covariance_before = Covariance();
+  std::vector<Eigen::VectorXd> eps(res.size());
+  for (size_t k = 0; k < res.size(); ++k) eps[k] = samples_[k].theta - mean_;
+
+  Step st = episodic ? EpisodicStep(res, eps) : TimeDependentStep(res, eps, n_steps);
+  ApplyStep(&st);
+
+  const int k_total = options_.rollouts;
+  sum.step_weights = std::move(st.step_weights);
+  sum.costs.assign(st.costs.data(), st.costs.data() + k_total);
+  sum.weights.assign(st.weights.data(), st.weights.data() + k_total);
+  sum.effective_sample_size = EffectiveSampleSize(st.weights);
+  CountRollouts(st.costs, &sum);
+  KeepElites(st.costs, res);
 
   ++update_;
   PrepareSamples();
   sum.mean = mean_;
   sum.covariance = Covariance();
-  sum.stddev = std::sqrt(scaled_cov_.trace() / n);
+  sum.stddev = std::sqrt(scaled_cov_.trace() / dimension());
   return sum;
 }
 
@@ -655,62 +680,60 @@ Json Pi2Optimizer::ToJson() const {
               {"problem", problem},
               {"update", update_},
               {"mean", VectorToJson(mean_)},
-              {"scaled_covariance", MatrixToJson(scaled_cov_)},
+              {"scaled_covariance", gaitlab::ToJson(scaled_cov_)},
               {"elites", elites}};
 }
 
 Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
-  Require(state.is_object(), "PI2 state must be a JSON object");
-  const Json& format = Key(state, "format", "state");
-  Require(format == "gaitlab.pi2_state", "PI2 state: format must be \"gaitlab.pi2_state\"");
-  Require(IntFromJson(state, "version", "state") == 1, "PI2 state: unsupported version");
+  const std::string where = "PI2 state";
+  Require(state.is_object(), where + " must be a JSON object");
+  Require(JsonField(state, "format", where) == "gaitlab.pi2_state", where + ": format must be \"gaitlab.pi2_state\"");
+  Require(JsonInt(state, "version", where) == 1, where + ": unsupported version");
   Pi2Optimizer opt;
   try {
-    gaitlab::FromJson(Key(state, "options", "state"), "pi2", &opt.options_);
+    gaitlab::FromJson(JsonField(state, "options", where), "pi2", &opt.options_);
   } catch (const Error&) {
     // Name the bad field ourselves: the generic message may not carry IsValid's reason.
     std::string why;
-    if (!opt.options_.IsValid(&why)) throw Error("PI2 state: invalid options: " + why);
+    if (!opt.options_.IsValid(&why)) throw Error(where + ": invalid options: " + why);
     throw;
   }
-  const Json& jp = Key(state, "problem", "state");
-  opt.problem_.initial_mean = VectorFromJson(Key(jp, "initial_mean", "problem"), "problem.initial_mean");
-  opt.problem_.scale = VectorFromJson(Key(jp, "scale", "problem"), "problem.scale");
-  opt.problem_.lower = VectorFromJson(Key(jp, "lower", "problem"), "problem.lower");
-  opt.problem_.upper = VectorFromJson(Key(jp, "upper", "problem"), "problem.upper");
+  const std::string wp = where + ".problem";
+  const Json& jp = JsonField(state, "problem", where);
+  opt.problem_.initial_mean = JsonToVector(JsonField(jp, "initial_mean", wp), wp + ".initial_mean");
+  opt.problem_.scale = JsonToVector(JsonField(jp, "scale", wp), wp + ".scale");
+  opt.problem_.lower = VectorWithInfFromJson(JsonField(jp, "lower", wp), wp + ".lower");
+  opt.problem_.upper = VectorWithInfFromJson(JsonField(jp, "upper", wp), wp + ".upper");
   try {
-    opt.problem_.block_sizes = Key(jp, "block_sizes", "problem").get<std::vector<int>>();
-    opt.problem_.names = Key(jp, "names", "problem").get<std::vector<std::string>>();
+    opt.problem_.block_sizes = JsonField(jp, "block_sizes", wp).get<std::vector<int>>();
+    opt.problem_.names = JsonField(jp, "names", wp).get<std::vector<std::string>>();
     if (jp.contains("group_of")) opt.problem_.group_of = jp["group_of"].get<std::vector<int>>();
     if (jp.contains("group_active_updates"))
       opt.problem_.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
   } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("PI2 state: problem.block_sizes/names: ") + e.what());
+    throw Error(wp + ".block_sizes/names/groups: " + e.what());
   }
   opt.Init();
   const int n = static_cast<int>(opt.problem_.initial_mean.size());
-  opt.update_ = IntFromJson(state, "update", "state");
-  Require(opt.update_ >= 0, "PI2 state: update must be >= 0");
-  opt.mean_ = VectorFromJson(Key(state, "mean", "state"), "mean");
-  Require(opt.mean_.size() == n && opt.mean_.allFinite(), "PI2 state: mean must hold " +
-                                                              std::to_string(n) + " finite numbers");
-  opt.scaled_cov_ = MatrixFromJson(Key(state, "scaled_covariance", "state"), "scaled_covariance");
-  Require(opt.scaled_cov_.rows() == n && opt.scaled_cov_.cols() == n && opt.scaled_cov_.allFinite(),
-          "PI2 state: scaled_covariance must be a finite " + std::to_string(n) + "x" +
-              std::to_string(n) + " matrix");
-  const Json& elites = Key(state, "elites", "state");
+  opt.update_ = JsonInt(state, "update", where, 0);
+  opt.mean_ = JsonToVector(JsonField(state, "mean", where), where + ".mean");
+  Require(opt.mean_.size() == n, where + ".mean must hold " + std::to_string(n) + " finite numbers");
+  opt.scaled_cov_ = JsonToMatrix(JsonField(state, "scaled_covariance", where), where + ".scaled_covariance");
+  Require(opt.scaled_cov_.rows() == n && opt.scaled_cov_.cols() == n,
+          where + ".scaled_covariance must be a finite " + std::to_string(n) + "x" + std::to_string(n) + " matrix");
+  const Json& elites = JsonField(state, "elites", where);
   Require(elites.is_array() && static_cast<int>(elites.size()) <= opt.options_.reused,
-          "PI2 state: elites must be a list of at most options.reused entries");
+          where + ".elites must be a list of at most options.reused entries");
   for (size_t i = 0; i < elites.size(); ++i) {
-    const std::string where = "elites[" + std::to_string(i) + "]";
+    const std::string we = where + ".elites[" + std::to_string(i) + "]";
     Elite e;
-    e.theta = VectorFromJson(Key(elites[i], "theta", where), where + ".theta");
-    Require(e.theta.size() == n, "PI2 state: " + where + ".theta must hold " + std::to_string(n) + " numbers");
-    e.origin_update = IntFromJson(elites[i], "origin_update", where);
-    e.origin_rollout = IntFromJson(elites[i], "origin_rollout", where);
+    e.theta = JsonToVector(JsonField(elites[i], "theta", we), we + ".theta");
+    Require(e.theta.size() == n, we + ".theta must hold " + std::to_string(n) + " numbers");
+    e.origin_update = JsonInt(elites[i], "origin_update", we);
+    e.origin_rollout = JsonInt(elites[i], "origin_rollout", we);
     if (elites[i].contains("result")) {
       e.has_result = true;
-      e.result = ResultFromJson(elites[i]["result"], where + ".result");
+      e.result = ResultFromJson(elites[i]["result"], we + ".result");
     }
     opt.elites_.push_back(std::move(e));
   }

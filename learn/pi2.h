@@ -270,9 +270,30 @@ class Pi2Optimizer {
     bool has_result = false;
     Pi2RolloutCost result;
   };
+  // What one update's results say: the mean's move, the covariance estimate, costs and weights.
+  struct Step {
+    Step(int n, int k)
+        : delta(Eigen::VectorXd::Zero(n)), cov_samples(Eigen::MatrixXd::Zero(n, n)), costs(k), weights(k) {}
+    Eigen::VectorXd delta;        // move of the mean, parameter units
+    Eigen::MatrixXd cov_samples;  // weighted sum of e e^T of the fresh samples, scaled units
+    double cov_weight = 0.0;      // sum of the weights in cov_samples
+    Eigen::VectorXd costs, weights;  // per slot, as the summary reports them
+    Eigen::MatrixXd step_weights;    // time_dependent: N x K
+  };
   Pi2Optimizer() = default;
   void Init();
   void PrepareSamples();
+  std::vector<const Pi2RolloutCost*> SlotResults(const std::vector<Pi2RolloutCost>& results) const;
+  int StepCount(const std::vector<const Pi2RolloutCost*>& res) const;
+  Step EpisodicStep(const std::vector<const Pi2RolloutCost*>& res, const std::vector<Eigen::VectorXd>& eps) const;
+  void ProjectedNoise(const std::vector<const Pi2RolloutCost*>& res, const std::vector<Eigen::VectorXd>& eps,
+                      int n_steps, std::vector<Eigen::MatrixXd>* projected, Eigen::MatrixXd* cost_to_go) const;
+  Step TimeDependentStep(const std::vector<const Pi2RolloutCost*>& res, const std::vector<Eigen::VectorXd>& eps,
+                         int n_steps) const;
+  void ApplyStep(Step* step);
+  void CountRollouts(const Eigen::VectorXd& costs, Pi2UpdateSummary* sum) const;
+  void KeepElites(const Eigen::VectorXd& costs, const std::vector<const Pi2RolloutCost*>& res);
+  Eigen::VectorXd ControlCostDiagonal() const;
   double ScheduleStddev(int update) const;
   bool GroupActive(int group, int update) const;
   int GroupOf(int parameter) const;

@@ -4,16 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
+#include <filesystem>
 #include <mutex>
+#include <regex>
 #include <sstream>
 
+#include "lib/dir_lock.h"
+#include "lib/error.h"
+#include "lib/format.h"
 #include "lib/io.h"
+#include "lib/json.h"
+#include "lib/math.h"
 #include "lib/parallel.h"
 #include "lib/plot.h"
 #include "lib/progress.h"
-#include "lib/math.h"
 
 namespace gaitlab {
 
@@ -26,8 +30,6 @@ std::string Fmt(const char* format, double x) {
   std::snprintf(buf, sizeof buf, format, x);
   return buf;
 }
-
-Json VecToJson(const Eigen::VectorXd& v) { return Json(std::vector<double>(v.data(), v.data() + v.size())); }
 
 Json RowToJson(const LearningCurveRow& r) {
   return Json{{"update", r.update},
@@ -68,21 +70,6 @@ LearningCurveRow RowFromJson(const Json& j, const TrotCostWeights& w) {
   return r;
 }
 
-// The first path at which two JSON values differ ("" if equal).
-std::string FirstDifference(const Json& a, const Json& b, const std::string& path) {
-  if (a.is_object() && b.is_object()) {
-    for (auto it = a.begin(); it != a.end(); ++it) {
-      if (!b.contains(it.key())) return path + "." + it.key();
-      const std::string d = FirstDifference(*it, b[it.key()], path + "." + it.key());
-      if (!d.empty()) return d;
-    }
-    for (auto it = b.begin(); it != b.end(); ++it)
-      if (!a.contains(it.key())) return path + "." + it.key();
-    return "";
-  }
-  return a == b ? "" : path;
-}
-
 uint64_t StartSeed(int seed, int update, int rollout) {
   // Distinct and non-zero for every (seed, update, rollout) with update, rollout < 2^20.
   return 1 + ((static_cast<uint64_t>(static_cast<uint32_t>(seed)) << 40) |
@@ -94,30 +81,49 @@ uint64_t StartSeed(int seed, int update, int rollout) {
 // ------------------------------------------------------------------------------------------
 
 bool LearnOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!std::isfinite(speed) || speed < 0 || speed > 3) return fail("speed must be in [0, 3] m/s");
-  if (updates < 1 || updates > 100000) return fail("updates must be in [1, 100000]");
-  if (rollouts < 2 || rollouts > 10000) return fail("rollouts must be in [2, 10000]");
-  if (reused < -1 || 2 * reused > rollouts) return fail("reused must be -1 (half) or in [0, rollouts/2]");
-  if (wcpg_updates < 1) return fail("wcpg_updates must be >= 1");
-  if (!std::isfinite(episode) || episode <= 0 || episode > 1e4) return fail("episode must be in (0, 1e4] s");
-  if (!std::isfinite(settle) || settle < 0 || settle >= episode) return fail("settle must be in [0, episode) s");
-  if (!std::isfinite(eliteness) || eliteness <= 0) return fail("eliteness must be > 0");
-  if (!std::isfinite(initial_stddev) || initial_stddev <= 0) return fail("initial_stddev must be > 0");
-  if (!std::isfinite(noise_decay) || noise_decay <= 0 || noise_decay > 1) return fail("noise_decay must be in (0, 1]");
-  if (!std::isfinite(noise_floor) || noise_floor < 0 || noise_floor > 1) return fail("noise_floor must be in [0, 1]");
-  if (!std::isfinite(wcpg_scale) || wcpg_scale <= 0 || wcpg_scale > 1) return fail("wcpg_scale must be in (0, 1]");
-  if (!std::isfinite(gain_scale) || gain_scale <= 0 || gain_scale > 1) return fail("gain_scale must be in (0, 1]");
-  if (!std::isfinite(fall_penalty) || fall_penalty < 0) return fail("fall_penalty must be >= 0");
-  if (!std::isfinite(start_noise) || start_noise < 0 || start_noise > 0.2) return fail("start_noise must be in [0, 0.2] rad");
-  if (snapshot_every < 1) return fail("snapshot_every must be >= 1");
+  // Fields only the learner has, then the PI2 options they map to, named as learn.<field>.
+  if (!std::isfinite(speed) || speed < 0 || speed > 3) return Fail(why, "learn.speed must be in [0, 3] m/s");
+  // Start seeds and sample streams hold update and rollout in 20 bits each (StartSeed).
+  if (updates < 1 || updates > 100000) return Fail(why, "learn.updates must be in [1, 100000]");
+  if (rollouts < 2 || rollouts > 10000) return Fail(why, "learn.rollouts must be in [2, 10000]");
+  if (reused < -1 || 2 * reused > rollouts) return Fail(why, "learn.reused must be -1 (half) or in [0, rollouts/2]");
+  if (wcpg_updates < 1) return Fail(why, "learn.wcpg_updates must be >= 1");
+  if (!std::isfinite(episode) || episode <= 0 || episode > 1e4) return Fail(why, "learn.episode must be in (0, 1e4] s");
+  if (!std::isfinite(settle) || settle < 0 || settle >= episode)
+    return Fail(why, "learn.settle must be in [0, episode) s (got " + FormatNumber(settle) + " s with learn.episode " +
+                         FormatNumber(episode) + " s): lower learn.settle or lengthen the episode");
+  if (!std::isfinite(wcpg_scale) || wcpg_scale <= 0 || wcpg_scale > 1) return Fail(why, "learn.wcpg_scale must be in (0, 1]");
+  if (!std::isfinite(gain_scale) || gain_scale <= 0 || gain_scale > 1) return Fail(why, "learn.gain_scale must be in (0, 1]");
+  if (!std::isfinite(fall_penalty) || fall_penalty < 0) return Fail(why, "learn.fall_penalty must be >= 0");
+  if (!std::isfinite(start_noise) || start_noise < 0 || start_noise > 0.2)
+    return Fail(why, "learn.start_noise must be in [0, 0.2] rad");
+  if (snapshot_every < 1) return Fail(why, "learn.snapshot_every must be >= 1");
   if (!std::isfinite(validate) || validate < 0 || (validate > 0 && validate <= settle))
-    return fail("validate must be 0 or longer than settle (s)");
+    return Fail(why, "learn.validate must be 0 or longer than learn.settle (s)");
+  // Pi2Options::IsValid's reasons start with the field name, which is the same here.
+  std::string pi2_why;
+  if (!ToPi2Options().IsValid(&pi2_why)) return Fail(why, "learn." + pi2_why);
   return true;
 }
+
+Pi2Options LearnOptions::ToPi2Options() const {
+  // The one mapping from the learn group to the optimizer's options.
+  Pi2Options po;
+  po.mode = "episodic";
+  po.rollouts = rollouts;
+  po.reused = Reused();
+  po.reevaluate_reused = true;
+  po.updates = updates;
+  po.eliteness = eliteness;
+  po.seed = seed;
+  po.initial_stddev = initial_stddev;
+  po.noise_schedule = "geometric";
+  po.noise_decay = noise_decay;
+  po.noise_floor = noise_floor;
+  return po;
+}
+
+double LearnOptions::DefaultSettle(double episode) { return std::min(2.0, 2.0 * episode / 3.0); }
 
 // ------------------------------------------------------------------------------------------
 // Parameter space
@@ -299,26 +305,215 @@ TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed,
   return WeighCost(t, w);
 }
 
-LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int threads, bool show_progress) const {
-  Require(!out_dir.empty(), "learn: no output directory");
-  MakeDirectories(out_dir);
-  const std::string ckpt_path = out_dir + "/checkpoint.json";
-  const Json config = Config();
-  const auto wall0 = std::chrono::steady_clock::now();
-  double wall_before = 0;  // seconds spent in earlier sessions
+// ------------------------------------------------------------------------------------------
+// The run: its state, checkpoint store, progress bar, update loop and final validation
 
-  Pi2Options po;
-  po.mode = "episodic";
-  po.rollouts = options_.rollouts;
-  po.reused = options_.Reused();
-  po.reevaluate_reused = true;
-  po.updates = options_.updates;
-  po.eliteness = options_.eliteness;
-  po.seed = options_.seed;
-  po.initial_stddev = options_.initial_stddev;
-  po.noise_schedule = "geometric";
-  po.noise_decay = options_.noise_decay;
-  po.noise_floor = options_.noise_floor;
+struct LearnRunState {
+  explicit LearnRunState(Pi2Optimizer o) : opt(std::move(o)) {}
+  Pi2Optimizer opt;
+  bool have_weights = false;      // false until the first batch measured the initial policy
+  TrotCostTerms initial_terms;    // the initial policy's noiseless terms (fallback of early falls)
+  TrotCostWeights weights;        // frozen after the first batch
+  std::vector<Json> curve_json;   // learning-curve rows as checkpointed (bit-exact doubles)
+  std::map<int, Eigen::VectorXd> snapshots;
+  double wall_before = 0;         // s spent in earlier sessions
+  long rollouts_run = 0;          // this session's
+};
+
+namespace {
+
+// DIR/checkpoint.json: written atomically after every update, read back for an exact resume.
+class CheckpointStore {
+ public:
+  CheckpointStore(const std::string& dir, Json config) : dir_(dir), path_(dir + "/checkpoint.json"), config_(std::move(config)) {}
+
+  const std::string& path() const { return path_; }
+
+  // Removes temporaries of a checkpoint write that was killed (checkpoint.json.tmp.PID.N, as
+  // WriteFileAtomic names them); only that pattern, and only under the folder's lock.
+  void RemoveStaleTemporaries() const {
+    namespace fs = std::filesystem;
+    static const std::regex kTemporary(R"(checkpoint\.json\.tmp\.[0-9]+\.[0-9]+)");
+    std::error_code ec;
+    std::vector<fs::path> stale;
+    for (const auto& entry : fs::directory_iterator(dir_, ec))
+      if (entry.is_regular_file(ec) && std::regex_match(entry.path().filename().string(), kTemporary))
+        stale.push_back(entry.path());
+    for (const fs::path& p : stale) fs::remove(p, ec);
+  }
+
+  void Write(const LearnRunState& st, double wall_now) const;
+  // Restores *st from the checkpoint if there is one (an error unless `resume`); true if it did.
+  bool Load(bool resume, LearnRunState* st) const;
+
+ private:
+  std::string dir_, path_;
+  Json config_;
+};
+
+}  // namespace
+
+// Progress of a run on stderr: a bar over the updates with the current cost.
+class LearnProgress {
+ public:
+  LearnProgress(double speed, int n_updates, int resumed_at) {
+    char label[64];
+    std::snprintf(label, sizeof label, "learn %.2f m/s", speed);
+    bar_ = std::make_unique<Progress>(label, n_updates + 1);
+    n_updates_ = n_updates;
+    if (resumed_at > 0) bar_->Update(resumed_at, "resumed");
+  }
+  // One rollout of update u's batch of n_jobs finished (called from worker threads).
+  void RolloutDone(int u, int n_jobs) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++finished_;
+    bar_->Update(u + static_cast<double>(finished_) / (n_jobs + 1), status_);  // the update itself ends it
+  }
+  // Update `row.update` is done; c0 is the cost of update 0.
+  void UpdateDone(const LearningCurveRow& row, double c0) {
+    finished_ = 0;
+    status_ = "cost " + Fmt("%.3f", row.cost.total) + " (" + Fmt("%+.1f", 100 * (row.cost.total / c0 - 1)) + "%)";
+    if (row.update + 1 < n_updates_ + 1) bar_->Update(row.update + 1, status_);
+  }
+  void Finish() { bar_->Finish(status_); }
+
+ private:
+  std::unique_ptr<Progress> bar_;
+  std::mutex mutex_;
+  int n_updates_ = 0, finished_ = 0;
+  std::string status_;
+};
+
+namespace {
+
+void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
+  Json snaps = Json::object();
+  for (const auto& [u, v] : st.snapshots) snaps[std::to_string(u)] = ToJson(v);
+  const Json ck{{"format", kCheckpointFormat},
+                {"version", 1},
+                {"config", config_},
+                {"initial_terms", ToJson(st.initial_terms)},
+                {"weights", ToJson(st.weights)},
+                {"optimizer", st.opt.ToJson()},
+                {"curve", st.curve_json},
+                {"snapshots", snaps},
+                {"wall_time", wall_now}};
+  WriteFileAtomic(path_, ck.dump() + "\n");
+}
+
+bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
+  if (!FileExists(path_)) return false;
+  Require(resume, path_ + " exists: pass --resume to continue that run, or choose another --out");
+  Json ck;
+  try {
+    ck = Json::parse(ReadFile(path_));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path_ + ": not a readable checkpoint (" + e.what() + ")");
+  }
+  try {
+    Require(ck.at("format") == kCheckpointFormat, path_ + ": not a gaitlab learn checkpoint");
+    const Json diff = Json::diff(ck.at("config"), config_);
+    if (!diff.empty()) {
+      std::string key = diff.front().at("path").get<std::string>();  // a JSON pointer: /learn/rollouts
+      std::replace(key.begin(), key.end(), '/', '.');
+      throw Error(path_ + ": written with other settings (first difference: config" + key +
+                  "); resume with the same options or choose another --out");
+    }
+    st->opt = Pi2Optimizer::FromJson(ck.at("optimizer"));
+    st->initial_terms = TermsFromJson(ck.at("initial_terms"));
+    FromJson(ck.at("weights"), "weights", &st->weights);
+    st->have_weights = true;
+    for (const Json& r : ck.at("curve")) st->curve_json.push_back(r);
+    for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it)
+      st->snapshots[std::stoi(it.key())] = JsonToVector(*it, path_ + ": snapshots." + it.key());
+    st->wall_before = ck.at("wall_time").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path_ + ": damaged checkpoint (" + e.what() + ")");
+  }
+  return true;
+}
+
+}  // namespace
+
+LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnProgress* progress) const {
+  // One update: evaluates the pending samples and the current mean (noiseless) in one batch, then
+  // hands the weighted costs to PI2 (after the last update, only the final mean is evaluated).
+  Pi2Optimizer& opt = st->opt;
+  const int u = opt.update();
+  const bool last = opt.done();
+  const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
+  const Eigen::VectorXd mean = opt.mean();
+  const int n_jobs = 1 + static_cast<int>(samples.size());
+  std::vector<TrotCostTerms> terms(n_jobs);
+  std::vector<TrotSummary> summaries(n_jobs);
+  ParallelFor(n_jobs, threads, [&](int i, int) {
+    const bool noiseless = i == 0;
+    if (!noiseless && !samples[i - 1].needs_evaluation) return;
+    const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
+    const TrotCost c = Rollout(theta, noiseless ? 0 : StartSeed(options_.seed, u, i - 1), TrotCostWeights{},
+                               nullptr, &summaries[i]);
+    terms[i] = c.raw;
+    if (progress) progress->RolloutDone(u, n_jobs);
+  });
+  st->rollouts_run += n_jobs;
+  if (!st->have_weights) {
+    Require(!terms[0].fell, "the initial policy fails at " + Fmt("%.2f", options_.speed) +
+                                " m/s (fell or diverged: " + summaries[0].message +
+                                "); start from another policy (--params) or another speed");
+    st->initial_terms = terms[0];
+    st->weights = TrotCostWeights::Normalised(st->initial_terms, options_.fall_penalty);
+    st->have_weights = true;
+  }
+  // Falls with no steady part to measure take the initial policy's terms (see trot_cost.h).
+  auto weigh = [&](int i) {
+    TrotCostTerms t = terms[i];
+    if (t.fell && !TermsMeasurable(summaries[i], options_.settle)) CopyMeasuredTerms(st->initial_terms, &t);
+    return WeighCost(t, st->weights);
+  };
+  LearningCurveRow row;
+  row.update = u;
+  row.cost = weigh(0);
+  row.mean_speed = summaries[0].mean_speed;
+  row.cot = summaries[0].cot;
+  if (!last) {
+    std::vector<Pi2RolloutCost> costs(samples.size());
+    for (size_t k = 0; k < samples.size(); ++k) {
+      if (!samples[k].needs_evaluation) continue;
+      const TrotCost c = weigh(static_cast<int>(k) + 1);
+      costs[k].cost = c.total;
+      costs[k].group_costs = Eigen::Vector2d(c.wcpg, c.total);
+      if (c.raw.fell) ++row.failed_rollouts;
+    }
+    const Pi2UpdateSummary sum = opt.Update(costs);
+    row.best_rollout_cost = sum.best_cost;
+    row.effective_sample_size = sum.effective_sample_size;
+    row.stddev = sum.stddev;
+  }
+  if (u % options_.snapshot_every == 0 || last) st->snapshots[u] = mean;
+  return row;
+}
+
+void TrotLearner::Validate(int threads, LearnResult* result) const {
+  // Final check: `validate` s of the learned and of the initial policy, from exact starts.
+  TrotRunOptions ro;
+  ro.duration = options_.validate;
+  ro.settle_time = options_.settle;
+  ro.target_speed = options_.speed;
+  const TrotPolicy policies[2] = {result->policy, initial_};
+  TrotSummary out[2];
+  ParallelFor(2, threads, [&](int i, int) { out[i] = RunTrot(model_, plant_, policies[i], trot_, ro); });
+  result->learned_validation = out[0];
+  result->initial_validation = out[1];
+}
+
+LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int threads, bool show_progress) const {
+  // The job: lock the folder, start or resume, run the updates with a checkpoint after each, validate.
+  Require(!out_dir.empty(), "learn: no output directory");
+  const DirLock lock(out_dir);
+  const CheckpointStore store(out_dir, Config());
+  store.RemoveStaleTemporaries();
+  const auto wall0 = std::chrono::steady_clock::now();
+
   Pi2Problem problem;
   problem.initial_mean = space_.initial;
   problem.scale = space_.scale;
@@ -327,158 +522,31 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   problem.names = space_.names;
   problem.group_of = space_.group_of;
   problem.group_active_updates = {options_.wcpg_updates, 0};  // GAIN set: always
-
+  LearnRunState st(Pi2Optimizer(problem, options_.ToPi2Options()));
   LearnResult result;
-  Pi2Optimizer opt(problem, po);
-  bool have_weights = false;
-  TrotCostTerms initial_terms;
-  std::vector<Json> curve_json;
-  std::map<int, Eigen::VectorXd> snapshots;
-
-  if (FileExists(ckpt_path)) {
-    Require(resume, ckpt_path + " exists: pass --resume to continue that run, or choose another --out");
-    Json ck;
-    try {
-      ck = Json::parse(ReadFile(ckpt_path));
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(ckpt_path + ": not a readable checkpoint (" + e.what() + ")");
-    }
-    try {
-      Require(ck.at("format") == kCheckpointFormat, ckpt_path + ": not a gaitlab learn checkpoint");
-      const std::string diff = FirstDifference(ck.at("config"), config, "config");
-      Require(diff.empty(), ckpt_path + ": written with other settings (first difference: " + diff +
-                                "); resume with the same options or choose another --out");
-      opt = Pi2Optimizer::FromJson(ck.at("optimizer"));
-      initial_terms = TermsFromJson(ck.at("initial_terms"));
-      FromJson(ck.at("weights"), "weights", &result.weights);
-      have_weights = true;
-      for (const Json& r : ck.at("curve")) curve_json.push_back(r);
-      for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it) {
-        const std::vector<double> v = it->get<std::vector<double>>();
-        snapshots[std::stoi(it.key())] = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<int>(v.size()));
-      }
-      wall_before = ck.at("wall_time").get<double>();
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(ckpt_path + ": damaged checkpoint (" + e.what() + ")");
-    }
-    result.resumed_from = opt.update();
-  }
+  if (store.Load(resume, &st)) result.resumed_from = st.opt.update();
 
   const int n_updates = options_.updates;
-  std::unique_ptr<Progress> bar;
-  if (show_progress) {
-    char label[64];
-    std::snprintf(label, sizeof label, "learn %.2f m/s", options_.speed);
-    bar = std::make_unique<Progress>(label, n_updates + 1);
-    if (opt.update() > 0) bar->Update(opt.update(), "resumed");
+  std::unique_ptr<LearnProgress> progress;
+  if (show_progress) progress = std::make_unique<LearnProgress>(options_.speed, n_updates, st.opt.update());
+  while (static_cast<int>(st.curve_json.size()) <= n_updates && !result.stopped) {
+    LearningCurveRow row = RunUpdate(&st, threads, progress.get());
+    row.wall_time = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    st.curve_json.push_back(RowToJson(row));
+    store.Write(st, row.wall_time);
+    if (progress) progress->UpdateDone(row, st.curve_json.front().at("cost").at("total").get<double>());
+    for (const LearnCallback& callback : options_.callbacks)
+      if (callback && callback(row) == LearnCallbackReturn::kStop) result.stopped = true;
   }
-  std::mutex bar_mutex;
-  long rollouts_run = 0;
-  std::string status;
+  if (progress) progress->Finish();
 
-  auto write_checkpoint = [&](double wall_now) {
-    Json snaps = Json::object();
-    for (const auto& [u, v] : snapshots) snaps[std::to_string(u)] = VecToJson(v);
-    const Json ck{{"format", kCheckpointFormat},
-                  {"version", 1},
-                  {"config", config},
-                  {"initial_terms", ToJson(initial_terms)},
-                  {"weights", ToJson(result.weights)},
-                  {"optimizer", opt.ToJson()},
-                  {"curve", curve_json},
-                  {"snapshots", snaps},
-                  {"wall_time", wall_now}};
-    WriteFileAtomic(ckpt_path, ck.dump() + "\n");
-  };
-  auto elapsed = [&] {
-    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  };
-
-  // Updates: each batch evaluates the pending samples and the current mean (noiseless) together.
-  while (static_cast<int>(curve_json.size()) <= n_updates) {
-    const int u = opt.update();
-    const bool last = opt.done();  // only the final mean is left to evaluate
-    const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
-    const Eigen::VectorXd mean = opt.mean();
-    const int n_jobs = 1 + static_cast<int>(samples.size());
-    std::vector<TrotCostTerms> terms(n_jobs);
-    std::vector<TrotSummary> summaries(n_jobs);
-    int finished = 0;
-    ParallelFor(n_jobs, threads, [&](int i, int) {
-      const bool noiseless = i == 0;
-      if (!noiseless && !samples[i - 1].needs_evaluation) return;
-      const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
-      const TrotCost c = Rollout(theta, noiseless ? 0 : StartSeed(options_.seed, u, i - 1), TrotCostWeights{},
-                                 nullptr, &summaries[i]);
-      terms[i] = c.raw;
-      if (bar) {
-        std::lock_guard<std::mutex> lock(bar_mutex);
-        ++finished;
-        bar->Update(u + static_cast<double>(finished) / (n_jobs + 1), status);  // the update itself ends it
-      }
-    });
-    rollouts_run += n_jobs;
-    if (!have_weights) {
-      Require(!terms[0].fell, "the initial policy fails at " + Fmt("%.2f", options_.speed) +
-                                  " m/s (fell or diverged: " + summaries[0].message +
-                                  "); start from another policy (--params) or another speed");
-      initial_terms = terms[0];
-      result.weights = TrotCostWeights::Normalised(initial_terms, options_.fall_penalty);
-      have_weights = true;
-    }
-    // Falls with no steady part to measure take the initial policy's terms (see trot_cost.h).
-    auto weigh = [&](int i) {
-      TrotCostTerms t = terms[i];
-      if (t.fell && !TermsMeasurable(summaries[i], options_.settle)) CopyMeasuredTerms(initial_terms, &t);
-      return WeighCost(t, result.weights);
-    };
-    LearningCurveRow row;
-    row.update = u;
-    row.cost = weigh(0);
-    row.mean_speed = summaries[0].mean_speed;
-    row.cot = summaries[0].cot;
-    if (!last) {
-      std::vector<Pi2RolloutCost> costs(samples.size());
-      for (size_t k = 0; k < samples.size(); ++k) {
-        if (!samples[k].needs_evaluation) continue;
-        const TrotCost c = weigh(static_cast<int>(k) + 1);
-        costs[k].cost = c.total;
-        costs[k].group_costs = Eigen::Vector2d(c.wcpg, c.total);
-        if (c.raw.fell) ++row.failed_rollouts;
-      }
-      const Pi2UpdateSummary sum = opt.Update(costs);
-      row.best_rollout_cost = sum.best_cost;
-      row.effective_sample_size = sum.effective_sample_size;
-      row.stddev = sum.stddev;
-    }
-    if (u % options_.snapshot_every == 0 || last) snapshots[u] = mean;
-    row.wall_time = elapsed();
-    curve_json.push_back(RowToJson(row));
-    write_checkpoint(row.wall_time);
-    const double c0 = curve_json.front().at("cost").at("total").get<double>();
-    status = "cost " + Fmt("%.3f", row.cost.total) + " (" + Fmt("%+.1f", 100 * (row.cost.total / c0 - 1)) + "%)";
-    if (bar && u + 1 < n_updates + 1) bar->Update(u + 1, status);
-    if (after_update) after_update(u);
-  }
-  if (bar) bar->Finish(status);
-
-  for (const Json& r : curve_json) result.curve.push_back(RowFromJson(r, result.weights));
-  result.snapshots = snapshots;
-  result.policy = space_.ToPolicy(opt.mean());
+  result.weights = st.weights;
+  for (const Json& r : st.curve_json) result.curve.push_back(RowFromJson(r, result.weights));
+  result.snapshots = st.snapshots;
+  result.policy = space_.ToPolicy(st.opt.mean());
   const double session = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  result.rollouts_per_second = session > 0 ? rollouts_run / session : 0;
-
-  if (options_.validate > 0) {
-    TrotRunOptions ro;
-    ro.duration = options_.validate;
-    ro.settle_time = options_.settle;
-    ro.target_speed = options_.speed;
-    const TrotPolicy policies[2] = {result.policy, initial_};
-    TrotSummary out[2];
-    ParallelFor(2, threads, [&](int i, int) { out[i] = RunTrot(model_, plant_, policies[i], trot_, ro); });
-    result.learned_validation = out[0];
-    result.initial_validation = out[1];
-  }
+  result.rollouts_per_second = session > 0 ? st.rollouts_run / session : 0;
+  if (options_.validate > 0 && !result.stopped) Validate(threads, &result);
   return result;
 }
 
@@ -528,46 +596,12 @@ std::string ImpedanceCsv(const LearnResult& r, const TrotParameterSpace& space) 
   return o.str();
 }
 
-// Gnuplot: a seed-Fig.-3-style stacked learning curve and seed-Fig.-4/5-style impedance profiles.
-std::string PlotScript(const LearnResult& r, double duty_final) {
-  std::ostringstream g;
-  g << "set datafile separator ','\nset terminal pngcairo size 1000,600 font ',10'\n"
-    << "set output 'learning_curve.png'\nset title 'Noiseless cost per term (stacked)'\n"
-    << "set xlabel 'update'\nset ylabel 'cost'\nset key outside right\nset style fill solid 0.8 noborder\n";
-  // Columns: 4 speed 5 energy 6 joint_limits 7 torques 8 pitch_roll 9 fall 10 control.
-  const char* labels[] = {"speed tracking", "energy (CoT)", "joint limits", "torques", "pitch-roll variance", "fall",
-                          "control (gains)"};
-  const char* colours[] = {"#1f77b4", "#2ca02c", "#d62728", "#9467bd", "#e6c229", "#444444", "#e377c2"};
-  g << "plot ";
-  for (int top = 6; top >= 0; --top) {
-    std::string sum;
-    for (int c = 0; c <= top; ++c) sum += (c ? "+$" : "$") + std::to_string(4 + c);
-    g << "'learning_curve.csv' every ::1 using 1:(" << sum << ") with filledcurves x1 lc rgb '" << colours[top]
-      << "' title '" << labels[top] << "'" << ", ";
-  }
-  g << "'learning_curve.csv' every ::1 using 1:2 with lines lw 2 lc rgb 'black' title 'total'\n";
-  g << "set output 'impedance.png'\nset terminal pngcairo size 1200,700 font ',10'\nunset title\n"
-    << "set multiplot layout 2,3 title 'Impedance over the gait phase (TD = touch-down, TO = take-off at the final "
-       "duty factor)'\nset xlabel 'normalised phase'\nset key top right font ',8'\nset xrange [0:1]\n";
-  for (int kind = 0; kind < 2; ++kind) {
-    for (int k = 0; k < kNumJointGroups; ++k) {
-      const int col = 5 + kind * 3 + k;
-      g << "unset arrow\nset arrow from 0, graph 0 to 0, graph 1 nohead dt 2 lc rgb 'gray'\n"
-        << "set arrow from " << duty_final << ", graph 0 to " << duty_final << ", graph 1 nohead dt 2 lc rgb 'gray'\n"
-        << "set label 1 'TD' at graph 0.01, graph 0.95\nset label 2 'TO' at " << duty_final << ", graph 0.95\n"
-        << "set ylabel '" << (kind == 0 ? "KP " : "KD ") << JointGroupName(k)
-        << (kind == 0 ? " [Nm/rad]" : " [Nm s/rad]") << "'\nplot ";
-      int b = 0;
-      for (const auto& entry : r.snapshots) {
-        g << (b ? ", " : "") << "'impedance.csv' index " << b << " using 3:" << col << " with lines lw 2 title 'update "
-          << entry.first << "'";
-        ++b;
-      }
-      g << "\n";
-    }
-  }
-  g << "unset multiplot\n";
-  return g.str();
+// The gnuplot variables of scripts/plots/impedance.gp: final duty factor, snapshot updates, joint groups.
+std::map<std::string, std::string> ImpedancePlotVars(const LearnResult& r) {
+  std::string updates, groups;
+  for (const auto& entry : r.snapshots) updates += (updates.empty() ? "" : " ") + std::to_string(entry.first);
+  for (int k = 0; k < kNumJointGroups; ++k) groups += (k ? " " : "") + std::string(JointGroupName(k));
+  return {{"duty", FormatNumber(r.policy.wcpg.d)}, {"updates", "'" + updates + "'"}, {"groups", "'" + groups + "'"}};
 }
 
 Json SummaryBrief(const TrotSummary& s) {
@@ -625,10 +659,11 @@ std::vector<std::string> WriteLearnOutputs(const std::string& dir, const LearnRe
                                {"initial", SummaryBrief(r.initial_validation)}};
   WriteFileAtomic(dir + "/learn.json", learn.dump(2) + "\n");
 
+  // Plots: the shipped scripts read the CSVs just written (a seed-Fig.-3-style stacked learning
+  // curve and seed-Fig.-4/5-style impedance profiles).
   std::vector<std::string> pngs;
-  WriteFileAtomic(dir + "/plots.gp", PlotScript(r, r.policy.wcpg.d));
-  if (RunGnuplot(dir + "/plots.gp") != "ok") return pngs;
-  pngs = {dir + "/learning_curve.png", dir + "/impedance.png"};
+  if (RunPlotScript("learning_curve.gp", dir) == "ok") pngs.push_back(dir + "/learning_curve.png");
+  if (RunPlotScript("impedance.gp", dir, ImpedancePlotVars(r)) == "ok") pngs.push_back(dir + "/impedance.png");
   return pngs;
 }
 

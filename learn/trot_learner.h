@@ -49,26 +49,49 @@
 
 namespace gaitlab {
 
-/// How `gaitlab learn` learns (config group "learn").
+/// One row of the learning curve: the mean policy after `update` updates, noiseless.
+struct LearningCurveRow {
+  int update = 0;
+  TrotCost cost;
+  double mean_speed = 0, cot = 0;
+  double best_rollout_cost = 0, effective_sample_size = 0, stddev = 0;
+  int failed_rollouts = 0;
+  double wall_time = 0;  ///< s since the start of the run (summed over resumed sessions)
+};
+
+/// What a LearnCallback asks of the run (as Ceres' CallbackReturnType).
+enum class LearnCallbackReturn { kContinue, kStop };
+/// Called after every update, once its checkpoint is written, with its learning-curve row.
+/// kStop ends Run() there (LearnResult::stopped); the checkpoint lets a later Run(resume) go on.
+/// May throw: the error leaves Run() as it is, after the checkpoint.
+using LearnCallback = std::function<LearnCallbackReturn(const LearningCurveRow&)>;
+
+/// How `gaitlab learn` learns (config group "learn").  Each field's documentation is its
+/// VisitFields string (shown by --help-params and kept in one place).  The PI2 options come from
+/// here through ToPi2Options(), the one mapping, and IsValid() checks them through
+/// Pi2Options::IsValid, so every value it accepts also works in TrotLearner::Run.
 struct LearnOptions {
-  double speed = 1.0;          ///< m/s, target speed of the policy
-  int updates = 50;            ///< PI2 updates
-  int rollouts = 10;           ///< rollouts per update, reused ones included
-  int reused = -1;             ///< best rollouts of an update carried into the next (re-evaluated); -1: rollouts/2
-  int wcpg_updates = 25;       ///< the WCPG set is explored and updated in the first this-many updates
-  double episode = 6.0;        ///< s, simulated time of a rollout
-  double settle = 2.0;         ///< s, the cost is measured after this
-  double eliteness = 10.0;     ///< h of the PI2 weights
-  double initial_stddev = 1.0; ///< exploration std at update 0, in units of the scales
-  double noise_decay = 0.95;   ///< geometric decay of the exploration std per update
-  double noise_floor = 0.2;    ///< lowest exploration std, fraction of initial_stddev
-  double wcpg_scale = 0.1;     ///< exploration unit of H, f (and L, V), fraction of the initial value
-  double gain_scale = 0.1;     ///< exploration unit of every gain, fraction of its initial value
-  double fall_penalty = 10.0;  ///< a fall costs this many times the initial total
-  double start_noise = 0.01;   ///< rad, joint perturbation of each rollout's start (0: exact starts)
-  int seed = 1;                ///< random seed of exploration and start perturbations
-  int snapshot_every = 10;     ///< impedance profiles are kept every this-many updates (and the last)
-  double validate = 20.0;      ///< s, final runs of the learned and the initial policy (0: skip)
+  double speed = 1.0;
+  int updates = 50;
+  int rollouts = 10;
+  int reused = -1;
+  int wcpg_updates = 25;
+  double episode = 6.0;
+  double settle = 2.0;
+  double eliteness = 10.0;
+  double initial_stddev = 1.0;
+  double noise_decay = 0.95;
+  double noise_floor = 0.2;
+  double wcpg_scale = 0.1;
+  double gain_scale = 0.1;
+  double fall_penalty = 10.0;
+  double start_noise = 0.01;
+  int seed = 1;
+  int snapshot_every = 10;
+  double validate = 20.0;
+  /// Not a parameter (not in the config group, nor in the checkpoint's settings): called in
+  /// order after every update; the run stops after the update at which one returns kStop.
+  std::vector<LearnCallback> callbacks;
 
   template <class V>
   void VisitFields(V& v) {
@@ -91,9 +114,17 @@ struct LearnOptions {
     v("snapshot_every", snapshot_every, "impedance profiles kept every this-many updates");
     v("validate", validate, "s, final check runs of the learned and the initial policy (0: none)");
   }
+  /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
   /// `reused` with -1 resolved to rollouts/2.
   int Reused() const { return reused < 0 ? rollouts / 2 : reused; }
+  /// The PI2 options of the run: episodic, geometric schedule, reused samples re-evaluated, and
+  /// rollouts, reused, updates, eliteness, seed, initial_stddev, noise_decay, noise_floor from here.
+  Pi2Options ToPi2Options() const;
+  /// The settle time `gaitlab learn` uses for an episode when learn.settle is not given: the
+  /// default 2 s, shortened to 2/3 of the episode for episodes under 3 s so that the cost is always
+  /// measured over at least the last third (the default episode of 6 s keeps 2 s).
+  static double DefaultSettle(double episode);
 };
 
 /// The learned parameters as one vector, with scales, bounds and groups (0 = WCPG, 1 = GAIN).
@@ -112,16 +143,6 @@ struct TrotParameterSpace {
   int size() const { return static_cast<int>(initial.size()); }
 };
 
-/// One row of the learning curve: the mean policy after `update` updates, noiseless.
-struct LearningCurveRow {
-  int update = 0;
-  TrotCost cost;
-  double mean_speed = 0, cot = 0;
-  double best_rollout_cost = 0, effective_sample_size = 0, stddev = 0;
-  int failed_rollouts = 0;
-  double wall_time = 0;  ///< s since the start of the run (summed over resumed sessions)
-};
-
 /// What Run() produced (also written to DIR).
 struct LearnResult {
   TrotPolicy policy;
@@ -131,7 +152,11 @@ struct LearnResult {
   TrotSummary learned_validation, initial_validation;  ///< `validate` s runs (empty if skipped)
   double rollouts_per_second = 0;               ///< this session's
   int resumed_from = -1;                        ///< update the run resumed at (-1: fresh)
+  bool stopped = false;  ///< a callback stopped the run: curve and snapshots end there, no validation
 };
+
+class LearnProgress;  // the progress bar of a run (trot_learner.cpp)
+struct LearnRunState; // a run between two updates: optimizer, cost weights, curve, snapshots (trot_learner.cpp)
 
 class TrotLearner {
  public:
@@ -139,10 +164,12 @@ class TrotLearner {
   TrotLearner(std::shared_ptr<const RobotModel> model, PlantParams plant, TrotParams trot, TrotPolicy initial,
               LearnOptions options);
 
-  /// Learns into `out_dir` (created).  With `resume`, continues from out_dir/checkpoint.json (an
-  /// error if it was written with other settings, naming the first difference); without it, an
-  /// existing checkpoint there is an error (no finished work is overwritten).  `threads` 0 = one
-  /// per core.  `progress`: a bar with the current cost and an ETA on stderr.
+  /// Learns into `out_dir` (created and locked against other runs with DirLock for the duration).
+  /// With `resume`, continues from out_dir/checkpoint.json (an error if it was written with other
+  /// settings, naming the first difference); without it, an existing checkpoint there is an error
+  /// (no finished work is overwritten).  Temporaries of an interrupted checkpoint write are
+  /// removed first.  `threads` 0 = one per core.  `progress`: a bar with the current cost and an
+  /// ETA on stderr.  LearnOptions::callbacks are called after every update.
   LearnResult Run(const std::string& out_dir, bool resume, int threads, bool progress = true) const;
 
   /// Cost of one rollout of `theta` (0: noiseless start; else the start perturbation seed).
@@ -152,10 +179,11 @@ class TrotLearner {
   const TrotParameterSpace& space() const { return space_; }
   /// Everything that must match for a resume, as JSON.
   Json Config() const;
-  /// Called after every update (for tests: e.g. to stop a run half-way).  May throw.
-  std::function<void(int update)> after_update;
 
  private:
+  LearningCurveRow RunUpdate(LearnRunState* state, int threads, LearnProgress* progress) const;
+  void Validate(int threads, LearnResult* result) const;
+
   std::shared_ptr<const RobotModel> model_;
   PlantParams plant_;
   TrotParams trot_;

@@ -22,8 +22,12 @@ void RegisterLearn(CLI::App& root) {
   cmd->add_option("--updates", args->learn.updates, "PI2 updates")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--rollouts", args->learn.rollouts, "rollouts per update (best half reused)")
       ->capture_default_str()->check(CLI::Range(2, 10000));
-  cmd->add_option("--episode", args->learn.episode, "simulated seconds per rollout")->capture_default_str();
-  cmd->add_option("--seed", args->learn.seed, "random seed")->capture_default_str();
+  CLI::Option* episode = cmd->add_option("--episode", args->learn.episode,
+                                         "simulated seconds per rollout (learn.settle, unless given: min(2, 2/3 of it))")
+                             ->capture_default_str();
+  cmd->add_option("--seed", args->learn.seed, "random seed (learn.seed), >= 0")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
   cmd->add_option("--params", args->params_file, "initial policy JSON (default: the RCF policy for --speed)");
@@ -32,19 +36,22 @@ void RegisterLearn(CLI::App& root) {
   cmd->footer("Parameter groups for --config/--set: learn, contact, ground, limits, sim, trot, wcpg, gains "
               "(wcpg/gains: the initial policy).  Outputs in --out: policy.json, learning_curve.csv, "
               "impedance.csv, learn.json, checkpoint.json, learning_curve.png, impedance.png.");
-  cmd->callback([args] {
+  cmd->callback([args, episode] {
     auto model = args->LoadModel();
     const Legs legs(*model);
     TrotParams trot;
     LearnOptions learn = args->learn;
+    // A shorter --episode shortens the default settle time (a --config or --set learn.settle wins).
+    if (episode->count() > 0) learn.settle = LearnOptions::DefaultSettle(learn.episode);
+    // Most specific last, as in `simulate`: defaults, --params, --config, --set.
     TrotPolicy initial = DefaultTrotPolicy(*model, legs, learn.speed);
+    if (!args->params_file.empty()) initial = TrotPolicy::Load(args->params_file, initial);
     ConfigSet set;
     set.Bind("learn", &learn);
     set.Bind("trot", &trot);
     set.Bind("wcpg", &initial.wcpg);
     set.Bind("gains", &initial.gains);
     const PlantParams params = args->LoadParams(&set);
-    if (!args->params_file.empty()) initial = TrotPolicy::Load(args->params_file, initial);
     TrotLearner learner(model, params, trot, initial, learn);
     const LearnResult r = learner.Run(args->out, args->resume, args->threads, !args->quiet);
     const auto pngs = WriteLearnOutputs(args->out, r, learner.space(), learn, model->name);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "lib/dir_lock.h"
 #include "lib/io.h"
 #include "plant/robot_model.h"
 #include "test/expect_error.h"
@@ -163,8 +164,94 @@ TEST(LearnOptions, DefaultsAreValidAndBadValuesAreNamed) {
   EXPECT_NE(why.find("speed"), std::string::npos);
 }
 
+// Each learn field that feeds Pi2Options: a value out of its range is refused by the learn group's
+// own validation, naming learn.<field> (not Pi2Options), and so is the learner's constructor.
+TEST(LearnOptions, EveryPi2BackedFieldIsValidatedUnderItsLearnName) {
+  struct Bad {
+    std::string field;
+    void (*mutate)(LearnOptions*);
+  };
+  const std::vector<Bad> bad = {
+      {"rollouts", [](LearnOptions* o) { o->rollouts = 1; }},
+      {"reused", [](LearnOptions* o) { o->reused = 6; }},  // > rollouts/2 with 10 rollouts
+      {"reused", [](LearnOptions* o) { o->reused = -2; }},
+      {"updates", [](LearnOptions* o) { o->updates = 0; }},
+      {"eliteness", [](LearnOptions* o) { o->eliteness = 0.0; }},
+      {"eliteness", [](LearnOptions* o) { o->eliteness = std::nan(""); }},
+      {"seed", [](LearnOptions* o) { o->seed = -1; }},
+      {"initial_stddev", [](LearnOptions* o) { o->initial_stddev = -1.0; }},
+      {"noise_decay", [](LearnOptions* o) { o->noise_decay = 1.5; }},
+      {"noise_decay", [](LearnOptions* o) { o->noise_decay = 0.0; }},
+      {"noise_floor", [](LearnOptions* o) { o->noise_floor = 0.0; }},  // Pi2 needs > 0
+      {"noise_floor", [](LearnOptions* o) { o->noise_floor = 1.5; }},
+  };
+  for (const Bad& b : bad) {
+    LearnOptions o;
+    b.mutate(&o);
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << b.field;
+    EXPECT_NE(why.find("learn." + b.field), std::string::npos) << "'" << why << "' should name learn." << b.field;
+    test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o); },
+                                 {"learn." + b.field});
+  }
+}
+
+// Values at the edges of what the learn group accepts build a working optimizer.
+TEST(LearnOptions, EveryAcceptedValueMakesValidPi2Options) {
+  const std::vector<void (*)(LearnOptions*)> edges = {
+      [](LearnOptions* o) { o->noise_floor = 1.0; },   [](LearnOptions* o) { o->noise_floor = 1e-9; },
+      [](LearnOptions* o) { o->noise_decay = 1.0; },   [](LearnOptions* o) { o->reused = 0; },
+      [](LearnOptions* o) { o->reused = 5; },          [](LearnOptions* o) { o->rollouts = 2; },
+      [](LearnOptions* o) { o->seed = 0; },            [](LearnOptions* o) { o->updates = 1; },
+      [](LearnOptions* o) { o->eliteness = 1e-3; },    [](LearnOptions* o) { o->initial_stddev = 1e-3; },
+  };
+  for (size_t i = 0; i < edges.size(); ++i) {
+    LearnOptions o;
+    edges[i](&o);
+    std::string why;
+    ASSERT_TRUE(o.IsValid(&why)) << i << ": " << why;
+    const Pi2Options po = o.ToPi2Options();
+    EXPECT_TRUE(po.IsValid(&why)) << i << ": " << why;
+    EXPECT_EQ(po.noise_floor, o.noise_floor);
+    EXPECT_EQ(po.noise_decay, o.noise_decay);
+    EXPECT_EQ(po.seed, o.seed);
+    EXPECT_EQ(po.rollouts, o.rollouts);
+    EXPECT_NO_THROW(TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o)) << i;
+  }
+}
+
+TEST(LearnOptions, TheDefaultSettleTimeLeavesAtLeastAThirdOfTheEpisode) {
+  EXPECT_EQ(LearnOptions::DefaultSettle(6.0), 2.0);  // the default episode keeps the default 2 s
+  EXPECT_EQ(LearnOptions::DefaultSettle(3.0), 2.0);
+  EXPECT_DOUBLE_EQ(LearnOptions::DefaultSettle(2.0), 4.0 / 3.0);
+  EXPECT_DOUBLE_EQ(LearnOptions::DefaultSettle(0.3), 0.2);
+  LearnOptions o;
+  o.episode = 2.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));  // settle 2 s >= episode: the message says which option to change
+  EXPECT_NE(why.find("learn.settle"), std::string::npos) << why;
+  o.settle = LearnOptions::DefaultSettle(o.episode);
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Rollouts and the learner
+
+LearnOptions SmokeOptions();
+LearnOptions SmokeOptionsForLock() { return SmokeOptions(); }
+
+TEST(TrotLearner, AnOutputFolderInUseIsRefusedNamingIt) {
+  const std::string dir = TempDir("locked");
+  const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), SmokeOptionsForLock());
+  {
+    const DirLock other_run(dir);
+    test_util::ExpectErrorNaming([&] { learner.Run(dir, false, 1, false); },
+                                 {dir, "in use by another gaitlab run", "pid " + std::to_string(::getpid())});
+    EXPECT_FALSE(FileExists(dir + "/checkpoint.json"));
+  }
+  EXPECT_FALSE(FileExists(dir + "/.lock"));  // released and removed
+  const DirLock again(dir);                  // free again
+}
 
 LearnOptions SmokeOptions() {
   LearnOptions o;
@@ -221,16 +308,30 @@ TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
   for (int j = 0; j < TrotParameterSpace::kNumWcpg; ++j) EXPECT_EQ(a.snapshots.at(2)[j], a.snapshots.at(4)[j]);
   EXPECT_NE(a.snapshots.at(0)[0], a.snapshots.at(2)[0]);
 
-  TrotLearner cut(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
-  cut.after_update = [](int u) {
-    if (u == 1) throw Error("simulated kill after update 1");
-  };
-  EXPECT_THROW(cut.Run(cut_dir, false, 1, false), Error);
+  LearnOptions stop_at_1 = o;
+  std::vector<int> seen;
+  stop_at_1.callbacks.push_back([&seen](const LearningCurveRow& row) {
+    seen.push_back(row.update);
+    return row.update == 1 ? LearnCallbackReturn::kStop : LearnCallbackReturn::kContinue;
+  });
+  const TrotLearner cut(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), stop_at_1);
+  const LearnResult stopped = cut.Run(cut_dir, false, 1, false);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_EQ(seen, (std::vector<int>{0, 1}));
+  ASSERT_EQ(stopped.curve.size(), 2u);
+  EXPECT_EQ(stopped.curve[1].cost.total, a.curve[1].cost.total);
   ASSERT_TRUE(FileExists(cut_dir + "/checkpoint.json"));
   // Without --resume an existing checkpoint is never overwritten.
   test_util::ExpectErrorNaming([&] { cut.Run(cut_dir, false, 1, false); }, {"checkpoint.json", "--resume"});
-  cut.after_update = nullptr;
-  const LearnResult b = cut.Run(cut_dir, true, 1, false);
+  // A kill during a checkpoint write leaves WriteFileAtomic's temporary: resume removes it (and
+  // only files of that pattern).
+  WriteFileAtomic(cut_dir + "/checkpoint.json.tmp.12345.0", "{\"half\": ");
+  WriteFileAtomic(cut_dir + "/checkpoint.json.tmp.notes", "kept");
+  const TrotLearner resumed(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);  // no callback
+  const LearnResult b = resumed.Run(cut_dir, true, 1, false);
+  EXPECT_FALSE(FileExists(cut_dir + "/checkpoint.json.tmp.12345.0"));
+  EXPECT_TRUE(FileExists(cut_dir + "/checkpoint.json.tmp.notes"));
+  EXPECT_FALSE(b.stopped);
   EXPECT_EQ(b.resumed_from, 2);
   ASSERT_EQ(b.curve.size(), a.curve.size());
   for (size_t i = 0; i < a.curve.size(); ++i) EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
