@@ -94,24 +94,25 @@ namespace gaitlab {
 ///    also converge faster per update under adaptation.
 ///  * Noisy rollouts (contact, random terrain) -> keep reevaluate_reused = true.
 struct Pi2Options {
-  std::string mode = "episodic";            ///< "episodic" (PI^BB) or "time_dependent" (PI2)
-  int rollouts = 10;                        ///< K: samples per update, reused ones included
-  int reused = 5;                           ///< best samples of the previous update carried over (<= K/2)
-  bool reevaluate_reused = true;            ///< caller evaluates reused samples again (else stored costs)
-  int updates = 50;                         ///< updates run by Optimize(); horizon of the linear schedule
-  double eliteness = 10.0;                  ///< h in exp(-h (J - min)/(max - min)); larger = greedier (1)
-  int seed = 0;                             ///< random seed; samples are a function of (seed, update, rollout)
-  double initial_stddev = 1.0;              ///< exploration std at update 0, in units of Pi2Problem::scale
-  std::string noise_schedule = "geometric"; ///< without adaptation: "constant", "geometric" or "linear"
-  double noise_decay = 0.95;                ///< geometric: std_u = initial_stddev * noise_decay^u (1/update)
-  double noise_floor = 0.1;                 ///< schedule never goes below noise_floor * initial_stddev (fraction)
-  bool covariance_adaptation = false;       ///< PI2-CMA: adapt Sigma from the weighted samples (schedule unused)
-  double covariance_learning_rate = 0.2;    ///< C <- (1 - lr) C + lr C_samples, lr in (0, 1]
-  bool covariance_diagonal_only = false;    ///< adapt variances only (no correlations)
-  double covariance_min_stddev_ratio = 0.01;  ///< lower bound on std along any axis, x initial_stddev
-  double covariance_max_stddev_ratio = 3.0;   ///< upper bound on std along any axis, x initial_stddev
-  std::string bound_handling = "reflect";   ///< samples outside [lower, upper]: "reflect" or "clip"
-  double control_cost_weight = 0.0;         ///< w in the control cost 1/2 theta^T R theta, R = w diag(1/scale^2)
+  // Each field's documentation is its VisitFields string (one place; ConfigSet::Describe lists them).
+  std::string mode = "episodic";
+  int rollouts = 10;
+  int reused = 5;
+  bool reevaluate_reused = true;
+  int updates = 50;
+  double eliteness = 10.0;
+  int seed = 0;
+  double initial_stddev = 1.0;
+  std::string noise_schedule = "geometric";
+  double noise_decay = 0.95;
+  double noise_floor = 0.1;
+  bool covariance_adaptation = false;
+  double covariance_learning_rate = 0.2;
+  bool covariance_diagonal_only = false;
+  double covariance_min_stddev_ratio = 0.01;
+  double covariance_max_stddev_ratio = 3.0;
+  std::string bound_handling = "reflect";
+  double control_cost_weight = 0.0;
 
   template <class V>
   void VisitFields(V& v) {
@@ -120,20 +121,20 @@ struct Pi2Options {
     v("reused", reused, "best samples of the previous update carried over, at most rollouts/2");
     v("reevaluate_reused", reevaluate_reused, "evaluate reused samples again (else reuse stored costs)");
     v("updates", updates, "number of updates Optimize() runs; horizon of the linear schedule");
-    v("eliteness", eliteness, "h of the weights exp(-h (J - min)/(max - min)) (dimensionless)");
-    v("seed", seed, "random seed; samples depend only on (seed, update, rollout)");
+    v("eliteness", eliteness, "h of the weights exp(-h (J - min)/(max - min)) (dimensionless); larger = greedier");
+    v("seed", seed, "random seed, >= 0; samples depend only on (seed, update, rollout)");
     v("initial_stddev", initial_stddev, "exploration std at update 0 (units of the problem's scales)");
-    v("noise_schedule", noise_schedule, "\"constant\", \"geometric\" or \"linear\" (no adaptation)");
-    v("noise_decay", noise_decay, "geometric schedule: std factor per update, in (0, 1]");
-    v("noise_floor", noise_floor, "lowest std of the schedule, as a fraction of initial_stddev");
-    v("covariance_adaptation", covariance_adaptation, "PI2-CMA covariance adaptation");
-    v("covariance_learning_rate", covariance_learning_rate, "low-pass rate of the adaptation, (0, 1]");
-    v("covariance_diagonal_only", covariance_diagonal_only, "adapt variances only");
+    v("noise_schedule", noise_schedule, "without adaptation: \"constant\", \"geometric\" or \"linear\"");
+    v("noise_decay", noise_decay, "geometric schedule: std_u = initial_stddev * noise_decay^u, in (0, 1]");
+    v("noise_floor", noise_floor, "lowest std of the schedule, as a fraction of initial_stddev, in (0, 1]");
+    v("covariance_adaptation", covariance_adaptation, "PI2-CMA: adapt Sigma from the weighted samples (schedule unused)");
+    v("covariance_learning_rate", covariance_learning_rate, "C <- (1 - lr) C + lr C_samples, lr in (0, 1]");
+    v("covariance_diagonal_only", covariance_diagonal_only, "adapt variances only (no correlations)");
     v("covariance_min_stddev_ratio", covariance_min_stddev_ratio,
       "lower bound of the adapted std along any axis, times initial_stddev");
     v("covariance_max_stddev_ratio", covariance_max_stddev_ratio,
       "upper bound of the adapted std along any axis, times initial_stddev");
-    v("bound_handling", bound_handling, "samples outside the bounds are \"reflect\"ed or \"clip\"ped");
+    v("bound_handling", bound_handling, "samples outside [lower, upper] are \"reflect\"ed or \"clip\"ped");
     v("control_cost_weight", control_cost_weight,
       "w of the control cost 1/2 theta^T R theta with R = w diag(1/scale^2)");
   }

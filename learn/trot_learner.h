@@ -67,7 +67,7 @@ enum class LearnCallbackReturn { kContinue, kStop };
 using LearnCallback = std::function<LearnCallbackReturn(const LearningCurveRow&)>;
 
 /// How `gaitlab learn` learns (config group "learn").  Each field's documentation is its
-/// VisitFields string (shown by --help-params and kept in one place).  The PI2 options come from
+/// VisitFields string (one place; ConfigSet::Describe lists them).  The PI2 options come from
 /// here through ToPi2Options(), the one mapping, and IsValid() checks them through
 /// Pi2Options::IsValid, so every value it accepts also works in TrotLearner::Run.
 struct LearnOptions {

@@ -1,5 +1,6 @@
 // gaitlab learn: PI2 learns the WCPG and GAIN parameters of the trot at one speed.
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "learn/cli/commands.h"
@@ -27,7 +28,7 @@ void RegisterLearn(CLI::App& root) {
                              ->capture_default_str();
   cmd->add_option("--seed", args->learn.seed, "random seed (learn.seed), >= 0")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, std::numeric_limits<int>::max()));
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
   cmd->add_option("--params", args->params_file, "initial policy JSON (default: the RCF policy for --speed)");
