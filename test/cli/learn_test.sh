@@ -22,4 +22,26 @@ if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --out "$L" --quie
   ok "learn --resume of a finished run"; else bad "learn --resume of a finished run"; fi
 expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 3 --rollouts 4 \
   --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
+expect_error "learn --seed -1" "--seed" "$G" learn --seed -1 --out "$T/s" --quiet
+# a 2 s episode works: the settle time follows the episode when only --episode is given
+check "learn --episode 2 derives its settle time" "$G" learn --updates 1 --rollouts 2 --episode 2 \
+  --set learn.validate=0 --out "$T/ep2" --quiet
+# precedence: defaults, then --params, then --config, then --set (the most specific wins)
+python3 - "$SRC" "$T/p.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1] + "/data/gait_table/policies/speed_1.00/policy.json"))
+p["wcpg"]["H"] = 0.11
+json.dump(p, open(sys.argv[2], "w"))
+PY
+if "$G" learn --updates 1 --rollouts 2 --episode 2 --set learn.validate=0 --params "$T/p.json" \
+     --set wcpg.H=0.09 --out "$T/prec" --quiet &&
+   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['config']['initial_policy']['wcpg']['H']==0.09 else 1)" \
+     "$T/prec/checkpoint.json"; then
+  ok "learn: --set wins over --params"; else bad "learn: --set wins over --params"; fi
+# two runs on one --out: the second is refused while the first holds the folder
+"$G" learn --updates 3 --rollouts 4 --episode 3 --set learn.validate=0 --out "$T/busy" --quiet &
+first=$!
+for _ in $(seq 50); do [ -e "$T/busy/.lock" ] && break; sleep 0.1; done
+expect_error "a second learn on a busy --out" "in use by another gaitlab run" "$G" learn --updates 3 --out "$T/busy" --quiet
+wait $first
 finish
