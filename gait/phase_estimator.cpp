@@ -1,16 +1,11 @@
 #include "gait/phase_estimator.h"
+#include "lib/config.h"
 #include "lib/math.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace gaitlab {
-namespace {
-
-
-
-
-}  // namespace
 
 bool PhaseEstimatorParams::IsValid(std::string* why) const {
   const std::pair<const char*, double> all[] = {
@@ -51,8 +46,7 @@ bool PhaseEstimatorParams::IsValid(std::string* why) const {
 }
 
 PhaseEstimator::PhaseEstimator(const PhaseEstimatorParams& params) : params_(params) {
-  std::string why;
-  Require(params_.IsValid(&why), "invalid phase estimator parameter: " + why);
+  RequireValid(params_, "invalid phase estimator parameter");
   Reset();
 }
 

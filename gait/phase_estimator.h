@@ -56,24 +56,26 @@
 
 namespace gaitlab {
 
+/// Settings of the phase estimator. Field docs (units, meaning): VisitFields, which --help and
+/// errors print.
 struct PhaseEstimatorParams {
-  double f0 = 1.9;              ///< Hz, initial frequency guess
-  double f_min = 0.3;           ///< Hz, lower clamp of the estimate
-  double f_max = 5.0;           ///< Hz, upper clamp of the estimate
-  int harmonics = 3;            ///< M, Fourier terms of the roll model, 1..8
-  double phase_gain = 20.0;     ///< 1/s, K_θ
-  double freq_gain = 50.0;      ///< 1/s², K_Ω
-  double learn_rate = 8.0;      ///< 1/s, η, rate of the Fourier model
-  double amplitude_time = 0.5;  ///< s, time constant of the running RMS of the roll
-  double min_amplitude = 1e-3;  ///< rad, floor of the amplitude normaliser A
-  int reference_leg = 0;        ///< leg whose touch-downs reset the phase (0 = LF … 3 = RH)
-  double touchdown_phase = 0.0; ///< rad, gait phase at a reference-leg touch-down
-  double reset_gain = 1.0;      ///< fraction of the phase error removed at a touch-down, (0, 1]
-  double offset_gain = 0.5;     ///< fraction of the roll-offset error removed per touch-down, (0, 1]
-  double pull_gain = 0.5;       ///< 1/s, K_φ, pull of the phase toward the roll oscillator
-  double td_freq_gain = 0.8;    ///< fraction of (2π/T − Ω) applied per touch-down interval, [0, 1]
-  double refractory = 0.5;      ///< contact edges closer than this × estimated period are ignored
-  double initial_offset = 0.0;  ///< rad, δ before the first touch-down
+  double f0 = 1.9;
+  double f_min = 0.3;
+  double f_max = 5.0;
+  int harmonics = 3;
+  double phase_gain = 20.0;
+  double freq_gain = 50.0;
+  double learn_rate = 8.0;
+  double amplitude_time = 0.5;
+  double min_amplitude = 1e-3;
+  int reference_leg = 0;
+  double touchdown_phase = 0.0;
+  double reset_gain = 1.0;
+  double offset_gain = 0.5;
+  double pull_gain = 0.5;
+  double td_freq_gain = 0.8;
+  double refractory = 0.5;
+  double initial_offset = 0.0;
 
   template <class V>
   void VisitFields(V& v) {
@@ -84,14 +86,14 @@ struct PhaseEstimatorParams {
     v("phase_gain", phase_gain, "1/s, phase coupling K_theta");
     v("freq_gain", freq_gain, "1/s^2, frequency adaptation K_Omega");
     v("learn_rate", learn_rate, "1/s, learning rate of the Fourier model");
-    v("amplitude_time", amplitude_time, "s, time constant of the roll RMS");
+    v("amplitude_time", amplitude_time, "s, time constant of the running RMS of the roll");
     v("min_amplitude", min_amplitude, "rad, floor of the amplitude normaliser");
     v("reference_leg", reference_leg, "leg whose touch-downs reset the phase (0=LF..3=RH)");
     v("touchdown_phase", touchdown_phase, "rad, gait phase at a reference-leg touch-down");
     v("reset_gain", reset_gain, "fraction of the phase error removed at a touch-down");
     v("offset_gain", offset_gain, "fraction of the roll-offset error removed per touch-down");
     v("pull_gain", pull_gain, "1/s, pull of the phase toward the roll oscillator");
-    v("td_freq_gain", td_freq_gain, "fraction of the touch-down interval frequency applied");
+    v("td_freq_gain", td_freq_gain, "fraction of (2pi/T - Omega) applied per touch-down interval, [0, 1]");
     v("refractory", refractory, "contact edges closer than this x period are ignored");
     v("initial_offset", initial_offset, "rad, roll-to-gait phase offset before any touch-down");
   }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "lib/math.h"
 #include "plant/statics.h"
 
 namespace gaitlab {
@@ -21,20 +23,20 @@ bool TrotParams::IsValid(std::string* why) const {
   if (!nonneg(kp_height) || !nonneg(kd_height) || !nonneg(kd_speed) || !nonneg(kp_yaw) || !nonneg(kd_yaw))
     return fail("trot gains (kp_height, kd_height, kd_speed, kp_yaw, kd_yaw) must be >= 0");
   if (!nonneg(contact_force)) return fail("trot.contact_force must be >= 0 N");
-  if (gain_phase != "estimator" && gain_phase != "wcpg") return fail("trot.gain_phase must be estimator or wcpg");
+  GainPhase g;
+  if (!ParseGainPhase(gain_phase, &g)) return fail("trot.gain_phase must be estimator or wcpg");
   if (!(max_foot_accel > 0) || !std::isfinite(max_foot_accel)) return fail("trot.max_foot_accel must be > 0");
   if (!(kinematic_adjustment >= 0 && kinematic_adjustment <= 1))
     return fail("trot.kinematic_adjustment must be in [0, 1]");
   return true;
 }
 
-namespace {
-double Wrap(double a) {
-  a = std::fmod(a + M_PI, 2 * M_PI);
-  if (a < 0) a += 2 * M_PI;
-  return a - M_PI;
+bool ParseGainPhase(const std::string& name, GainPhase* out) {
+  if (name == "estimator") *out = GainPhase::kEstimator;
+  else if (name == "wcpg") *out = GainPhase::kWcpg;
+  else return false;
+  return true;
 }
-}  // namespace
 
 TrotController::TrotController(std::shared_ptr<const RobotModel> model, const TrotPolicy& policy,
                                const TrotParams& params, const PhaseEstimatorParams& estimator)
@@ -43,7 +45,15 @@ TrotController::TrotController(std::shared_ptr<const RobotModel> model, const Tr
   RequireValid(params_);
   RequireValid(policy_.wcpg, "wcpg");
   RequireValid(policy_.gains, "gains");
-  mass_scale_ = model_->TotalMass() / 84.756;
+  ParseGainPhase(params_.gain_phase, &gain_phase_);
+  // The estimator starts at the policy's frequency (Reset), so it must lie in its range.
+  if (!(policy_.wcpg.f >= est_params_.f_min && policy_.wcpg.f <= est_params_.f_max)) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "wcpg.f = %g Hz is outside the phase estimator's range [%g, %g] Hz",
+                  policy_.wcpg.f, est_params_.f_min, est_params_.f_max);
+    throw Error(msg);
+  }
+  mass_scale_ = model_->TotalMass() / kHyqMass;
   for (int i = 0; i < kNumLegs; ++i) {
     const LegKinematics& leg = legs_.leg(i);
     const LegGeometry& geo = leg.Geometry();
@@ -72,9 +82,9 @@ SimTK::Vector TrotController::StartPosture(const Plant& plant) const {
 }
 
 void TrotController::Reset(const Plant& plant) {
-  const Rpy rpy = plant.BaseRpy();
-  yaw0_ = rpy.yaw;
-  z0_ = plant.BasePose().p()[2];
+  MeasureRobot(plant, legs_, params_.contact_force, &meas_);
+  yaw0_ = meas_.rpy.yaw;
+  z0_ = meas_.X_GB.p()[2];
   t_ = 0;
   ramp_ = -1;
   wcpg_.SetParams(policy_.wcpg);
@@ -83,25 +93,27 @@ void TrotController::Reset(const Plant& plant) {
   ep.f0 = policy_.wcpg.f;
   estimator_ = PhaseEstimator(ep);
   tau_ = Vector(plant.NumJoints(), 0.0);
-  diag_.q_des = plant.JointPositions();
+  diag_.q_des = meas_.q;
   diag_.qd_des = Vector(plant.NumJoints(), 0.0);
   diag_.tau_ff = Vector(plant.NumJoints(), 0.0);
 }
 
 const Vector& TrotController::Compute(const Plant& plant) {
+  MeasureRobot(plant, legs_, params_.contact_force, &meas_);
+  return Compute(meas_, plant);
+}
+
+const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& plant) {
   const double dt = plant.Params().sim.control_period;
-  // ---- measurements ----
-  const SimTK::Transform X_GB = plant.BasePose();
-  const SimTK::SpatialVec V_GB = plant.BaseVelocity();
-  const Rpy rpy = plant.BaseRpy();
-  const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
-  std::array<bool, kNumLegs> contact{};
+  // ---- the measurement ----
+  const SimTK::Transform& X_GB = m.X_GB;
+  const SimTK::SpatialVec& V_GB = m.V_GB;
+  const Rpy& rpy = m.rpy;
+  const Vector& q = m.q;
+  const Vector& qd = m.qd;
+  const std::array<bool, kNumLegs>& contact = m.contact;
   std::vector<bool> stance(plant.NumFeet(), false);
-  for (int i = 0; i < kNumLegs; ++i) {
-    const ContactSample c = plant.FootContact(legs_.Foot(i));
-    contact[i] = c.in_contact && c.normal_force > params_.contact_force;
-    stance[legs_.Foot(i)] = contact[i];
-  }
+  for (int i = 0; i < kNumLegs; ++i) stance[legs_.Foot(i)] = contact[i];
 
   // ---- WCPG, with the step length and speed ramped in ----
   const double ramp = params_.speed_ramp > 0 ? std::min(1.0, t_ / params_.speed_ramp) : 1.0;
@@ -131,7 +143,7 @@ const Vector& TrotController::Compute(const Plant& plant) {
   Vector q_des = q, qd_des(plant.NumJoints(), 0.0);
   Vector udot(plant.NumMobilities(), 0.0);
   diag_.ik_unreachable = diag_.ik_clamped = 0;
-  const bool use_est = params_.gain_phase == "estimator";
+  const bool use_est = gain_phase_ == GainPhase::kEstimator;
   JointGains jg;
   Vector kp(plant.NumJoints(), 0.0), kd(plant.NumJoints(), 0.0);
   for (int i = 0; i < kNumLegs; ++i) {
@@ -167,7 +179,7 @@ const Vector& TrotController::Compute(const Plant& plant) {
   const Vec3 w_H = ~R_GH * V_GB[0], v_H = ~R_GH * V_GB[1];
   const GainPolicy& g = policy_.gains;
   const Vec3 M_H(g.kp_roll * (0 - rpy.roll) - g.kd_roll * w_H[0], g.kp_pitch * (0 - rpy.pitch) - g.kd_pitch * w_H[1],
-                 params_.kp_yaw * Wrap(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
+                 params_.kp_yaw * WrapPi(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
   const double v_cmd = policy_.wcpg.V * ramp;
   const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]), mass_scale_ * params_.kd_speed * (0 - v_H[1]),
                  mass_scale_ * (params_.kp_height * (z0_ - X_GB.p()[2]) - params_.kd_height * v_H[2]));
@@ -180,7 +192,7 @@ const Vector& TrotController::Compute(const Plant& plant) {
   }
   for (int j = 0; j < plant.NumJoints(); ++j) tau_[j] = tau_ff[j] + kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]);
 
-  diag_.phase_error = Wrap(estimator_.LegPhase(0) - wcpg_.Phase(0));
+  diag_.phase_error = WrapPi(estimator_.LegPhase(0) - wcpg_.Phase(0));
   diag_.frequency = estimator_.frequency();
   diag_.q_des = q_des;
   diag_.qd_des = qd_des;

@@ -7,12 +7,17 @@
 //        tau = InvDyn(q, qdot, qdd_d) + KP(phase) (qd - q) + KD(phase) (qd_dot - qdot),
 //      InvDyn floating-base: the trunk's load is distributed over the stance feet (minimum-norm
 //      ground forces) and mapped through the foot Jacobians; the legs' own dynamics from Simbody
-//      (plant/statics.h SolveStanceDynamics).
+//      (plant/statics.h SolveStanceDynamics, the controller's dynamics model).
 //   4. Trunk stabilisation: a roll/pitch PD (GAIN set), plus yaw, height and forward-speed
 //      terms (TrotParams), as a desired trunk wrench that the same force distribution realises
 //      through the stance legs only, so the foot trajectories are not disturbed.
 //   5. Phase estimation: an adaptive frequency oscillator on the roll angle with phase resetting
 //      at touch-down schedules the gains (or the WCPG's own phase, `trot.gain_phase = wcpg`).
+//
+// The controller sees the robot through a RobotMeasurement (gait/measurement.h: joint q, q̇,
+// trunk pose and velocity, contact flags) and queries the plant's Simbody model only as its
+// dynamics model (inverse dynamics, Jacobians). Compute(plant) fills the measurement exactly
+// from the plant, with no realization of its own.
 //
 // Tuning guide (TrotParams): the trot falls over sideways -> raise trunk roll gains (GAIN set);
 // the trunk sags -> raise kp_height; speed lags the command -> raise kd_speed; the start is
@@ -24,37 +29,45 @@
 #include <string>
 
 #include "gait/leg_kinematics.h"
+#include "gait/measurement.h"
 #include "gait/phase_estimator.h"
 #include "gait/trot_policy.h"
 #include "plant/plant.h"
 
 namespace gaitlab {
 
+/// The phase that schedules the impedance gains (TrotParams::gain_phase, parsed once).
+enum class GainPhase { kEstimator, kWcpg };
+/// "estimator" | "wcpg" -> *out; false for any other name.
+bool ParseGainPhase(const std::string& name, GainPhase* out);
+
+/// Controller settings beside the policy. Field docs (units, meaning): VisitFields, which
+/// --help and errors print.
 struct TrotParams {
-  double speed_ramp = 1.0;         ///< s, WCPG step length and speed ramp from 0 at the start
-  double kp_height = 3000.0;       ///< N/m, trunk height stiffness (HyQ; scaled by mass ratio)
-  double kd_height = 300.0;        ///< N s/m, trunk height damping
-  double kd_speed = 300.0;         ///< N s/m, forward/lateral velocity damping toward the command
-  double kp_yaw = 100.0;           ///< Nm/rad, heading hold
-  double kd_yaw = 100.0;           ///< Nm s/rad
-  double contact_force = 20.0;     ///< N, normal force above which a foot counts as in stance
-  std::string gain_phase = "estimator";  ///< estimator | wcpg: phase that schedules the gains
-  double max_foot_accel = 50.0;    ///< m/s^2, clamp of the WCPG foot acceleration fed to InvDyn
-  double kinematic_adjustment = 0.0;  ///< 0..1, rotate foot targets by this fraction of roll/pitch
-  bool inverse_dynamics = true;    ///< include the InvDyn feed-forward term
+  double speed_ramp = 1.0;
+  double kp_height = 3000.0;
+  double kd_height = 300.0;
+  double kd_speed = 300.0;
+  double kp_yaw = 100.0;
+  double kd_yaw = 100.0;
+  double contact_force = 20.0;
+  std::string gain_phase = "estimator";  // parsed once by the controller (GainPhase)
+  double max_foot_accel = 50.0;
+  double kinematic_adjustment = 0.0;
+  bool inverse_dynamics = true;
   template <class V>
   void VisitFields(V& v) {
-    v("speed_ramp", speed_ramp, "s, ramp of step length and speed from 0 at the start");
+    v("speed_ramp", speed_ramp, "s, ramp of WCPG step length and speed from 0 at the start");
     v("kp_height", kp_height, "N/m, trunk height stiffness (HyQ; scaled by mass)");
     v("kd_height", kd_height, "N s/m, trunk height damping (HyQ; scaled by mass)");
-    v("kd_speed", kd_speed, "N s/m, velocity damping toward the command (HyQ; scaled by mass)");
+    v("kd_speed", kd_speed, "N s/m, forward/lateral velocity damping toward the command (HyQ; scaled by mass)");
     v("kp_yaw", kp_yaw, "Nm/rad, heading hold");
     v("kd_yaw", kd_yaw, "Nm s/rad, yaw rate damping");
-    v("contact_force", contact_force, "N, normal force above which a foot is in stance");
+    v("contact_force", contact_force, "N, normal force above which a foot counts as in stance");
     v("gain_phase", gain_phase, "estimator | wcpg: the phase that schedules the gains");
-    v("max_foot_accel", max_foot_accel, "m/s^2, clamp of the foot acceleration fed to InvDyn");
-    v("kinematic_adjustment", kinematic_adjustment, "0..1, fraction of roll/pitch applied to foot targets");
-    v("inverse_dynamics", inverse_dynamics, "include the inverse-dynamics feed-forward");
+    v("max_foot_accel", max_foot_accel, "m/s^2, clamp of the WCPG foot acceleration fed to InvDyn");
+    v("kinematic_adjustment", kinematic_adjustment, "0..1, rotate foot targets by this fraction of roll/pitch");
+    v("inverse_dynamics", inverse_dynamics, "include the inverse-dynamics feed-forward term");
   }
   bool IsValid(std::string* why) const;
 };
@@ -77,7 +90,11 @@ class TrotController {
   /// Call once with the plant standing in its start posture (sets heading and height targets).
   void Reset(const Plant& plant);
   /// Joint torques (Nm, plant joint order) for this tick; call exactly once per control period.
+  /// Measures the plant exactly (MeasureRobot) and calls Compute(measurement, plant).
   const SimTK::Vector& Compute(const Plant& plant);
+  /// The same from a given measurement; `plant` serves only as the dynamics model (its state
+  /// is where inverse dynamics and Jacobians are evaluated) and for the control period.
+  const SimTK::Vector& Compute(const RobotMeasurement& m, const Plant& plant);
 
   const TrotDiagnostics& Diagnostics() const { return diag_; }
   const Legs& LegSet() const { return legs_; }
@@ -96,6 +113,8 @@ class TrotController {
   TrotPolicy policy_;
   TrotParams params_;
   PhaseEstimatorParams est_params_;
+  GainPhase gain_phase_ = GainPhase::kEstimator;
+  RobotMeasurement meas_;
   Wcpg wcpg_;
   PhaseEstimator estimator_;
   double mass_scale_ = 1;

@@ -7,8 +7,7 @@
 namespace gaitlab {
 
 namespace {
-// HyQ reference figures (data/robots/hyq/hyq.urdf at its home pose).
-constexpr double kHyqMass = 84.756;        // kg
+// HyQ reference figures (data/robots/hyq/hyq.urdf at its home pose; the mass is kHyqMass).
 constexpr double kHyqLegHeight = 0.5739;   // m, HAA joint to foot centre, vertically
 constexpr double kHyqHalfWidth = 0.3233;   // m, lateral foot position
 }  // namespace

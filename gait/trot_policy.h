@@ -31,6 +31,10 @@ struct TrotPolicy {
   static TrotPolicy Load(const std::string& path, const TrotPolicy& defaults);
 };
 
+/// kg, HyQ's total mass (data/robots/hyq/hyq.urdf): the reference the default policy and the
+/// TrotParams gains were tuned at, and the scale they are carried to other robots by.
+constexpr double kHyqMass = 84.756;
+
 /// Scale factors from HyQ to a robot (all 1 for HyQ).
 struct RobotScale {
   double length = 1, frequency = 1, stiffness = 1, damping = 1, trunk = 1;

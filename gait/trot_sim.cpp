@@ -2,8 +2,9 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
+#include <memory>
 
+#include "lib/atomic_file.h"
 #include "lib/random.h"
 #include "plant/scenarios.h"
 
@@ -13,23 +14,169 @@ using SimTK::Vec3;
 using SimTK::Vector;
 
 namespace {
+
 struct Running {  // mean and variance
   double n = 0, sum = 0, sum2 = 0;
   void Add(double x) { n += 1; sum += x; sum2 += x * x; }
   double Var() const { return n > 1 ? std::max(0.0, sum2 / n - (sum / n) * (sum / n)) : 0; }
 };
+
+// The plant's state after a tick, read once and shared by the metrics and the CSV.
+struct TickSample {
+  SimTK::Transform X;
+  Rpy rpy;
+  Vector q, qd;
+};
+
+// Logging to CSV: one row per control tick, written atomically.
+class TrotCsv {
+ public:
+  TrotCsv(const std::string& path, const Plant& plant) : file_(path) {
+    std::ostream& csv = file_.Stream();
+    csv << "t,x,y,z,roll,pitch,yaw,vx,vy,vz,wx,wy,wz";
+    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",q_" << plant.JointName(j);
+    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",qd_" << plant.JointName(j);
+    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",tau_" << plant.JointName(j);
+    for (int i = 0; i < kNumLegs; ++i) csv << ",fz_" << LegName(i) << ",contact_" << LegName(i);
+    for (int i = 0; i < kNumLegs; ++i) csv << ",phase_" << LegName(i);
+    csv << ",phase_est\n";
+  }
+  void Row(const Plant& plant, const TrotController& ctrl, const TickSample& x) {
+    std::ostream& csv = file_.Stream();
+    const SimTK::SpatialVec V = plant.BaseVelocity();
+    const Vector& ta = plant.AppliedTorques();
+    csv << plant.Time() << ',' << x.X.p()[0] << ',' << x.X.p()[1] << ',' << x.X.p()[2] << ',' << x.rpy.roll << ','
+        << x.rpy.pitch << ',' << x.rpy.yaw << ',' << V[1][0] << ',' << V[1][1] << ',' << V[1][2] << ',' << V[0][0]
+        << ',' << V[0][1] << ',' << V[0][2];
+    for (int j = 0; j < x.q.size(); ++j) csv << ',' << x.q[j];
+    for (int j = 0; j < x.qd.size(); ++j) csv << ',' << x.qd[j];
+    for (int j = 0; j < ta.size(); ++j) csv << ',' << ta[j];
+    for (int i = 0; i < kNumLegs; ++i) {
+      const ContactSample c = plant.FootContact(ctrl.LegSet().Foot(i));
+      csv << ',' << c.normal_force << ',' << int(ctrl.Diagnostics().contact[i]);
+    }
+    for (int i = 0; i < kNumLegs; ++i) csv << ',' << ctrl.Diagnostics().wcpg_phase[i];
+    csv << ',' << ctrl.Diagnostics().gain_phase[0] << '\n';
+    file_.Check();
+  }
+  void Commit() { file_.Commit(); }
+
+ private:
+  AtomicFileWriter file_;
+};
+
+// Summary metrics: accumulates the figures of TrotSummary tick by tick and finishes them.
+class TrotMetrics {
+ public:
+  TrotMetrics(const Plant& plant, const TrotPolicy& policy, const TrotParams& trot_params, const TrotRunOptions& opt)
+      : opt_(opt), dt_(plant.Params().sim.control_period),
+        phase_from_(trot_params.speed_ramp + 3.0 / std::max(0.1, policy.wcpg.f)),
+        mid_(plant.NumJoints()), half_(plant.NumJoints()) {
+    for (int j = 0; j < plant.NumJoints(); ++j) {
+      const BodySpec& b = plant.JointSpec(j);
+      mid_[j] = std::isfinite(b.lower) ? 0.5 * (b.lower + b.upper) : 0;
+      half_[j] = std::isfinite(b.lower) ? 0.5 * (b.upper - b.lower) : SimTK::Infinity;
+    }
+    const Vec3 heading0 = plant.BasePose().R() * Vec3(1, 0, 0);
+    fwd_ = Vec3(heading0[0], heading0[1], 0).normalize();
+  }
+
+  void Add(const Plant& plant, const TrotController& ctrl, const TickSample& x, TrotSummary* s) {
+    const Vector& ta = plant.AppliedTorques();
+    const Vector& q = x.q;
+    const Vector& qd = x.qd;
+    s->max_roll = std::max(s->max_roll, std::abs(x.rpy.roll));
+    for (int i = 0; i < kNumLegs; ++i)
+      for (int c = 0; c < 3; ++c)
+        s->max_torque[c] = std::max(s->max_torque[c], std::abs(ta[ctrl.LegSet().Joints(i)[c]]));
+    s->max_pitch = std::max(s->max_pitch, std::abs(x.rpy.pitch));
+    for (int j = 0; j < plant.NumJoints(); ++j) {
+      if (std::isfinite(half_[j]))
+        s->joint_limit_fraction = std::max(s->joint_limit_fraction, std::abs(q[j] - mid_[j]) / half_[j]);
+    }
+    if (!steady_ && plant.Time() >= opt_.settle_time) {
+      steady_ = true;
+      x_start_ = ~x.X.p() * fwd_;
+    }
+    if (steady_) {
+      double p = 0, t2 = 0, jl = 0;
+      for (int j = 0; j < plant.NumJoints(); ++j) {
+        p += std::abs(ta[j] * qd[j]);
+        t2 += ta[j] * ta[j];
+        if (std::isfinite(half_[j])) {
+          const double sigma = 0.05 * 2 * half_[j];
+          const double dl = std::min(q[j] - (mid_[j] - half_[j]), (mid_[j] + half_[j]) - q[j]);
+          jl += std::exp(-dl * dl / (2 * sigma * sigma));
+        }
+      }
+      s->energy += p * dt_;
+      s->torque_sq += t2 * dt_;
+      s->joint_limit_cost += jl * dt_;
+      roll_.Add(x.rpy.roll);
+      pitch_.Add(x.rpy.pitch);
+    }
+    if (plant.Time() > phase_from_) {
+      phase_err2_ += ctrl.Diagnostics().phase_error * ctrl.Diagnostics().phase_error;
+      ++phase_n_;
+    }
+  }
+
+  void Finish(const Plant& plant, const TrotController& ctrl, TrotSummary* s) const {
+    const double steady_time = plant.Time() - opt_.settle_time;
+    if (steady_ && steady_time > 0) {
+      s->distance = ~plant.BasePose().p() * fwd_ - x_start_;
+      s->mean_speed = s->distance / steady_time;
+      s->cot = s->distance > 1e-6 ? s->energy / (s->weight * s->distance) : SimTK::Infinity;
+    }
+    s->target_speed = opt_.target_speed >= 0 ? opt_.target_speed : s->commanded_speed;
+    s->speed_error = s->target_speed > 1e-9 ? std::abs(s->mean_speed - s->target_speed) / s->target_speed
+                                            : std::abs(s->mean_speed);
+    s->pitch_roll_var = roll_.Var() + pitch_.Var();
+    s->phase_error_rms = phase_n_ ? std::sqrt(phase_err2_ / phase_n_) : 0;
+    s->frequency = ctrl.Diagnostics().frequency;
+  }
+
+ private:
+  const TrotRunOptions& opt_;
+  double dt_, phase_from_;
+  std::vector<double> mid_, half_;
+  Vec3 fwd_;
+  Running roll_, pitch_;
+  double x_start_ = 0, phase_err2_ = 0;
+  int phase_n_ = 0;
+  bool steady_ = false;
+};
+
+// Counters: what the controller and the plant clamped on this tick.
+void CountClamps(const Plant& plant, const TrotController& ctrl, TrotSummary* s) {
+  s->ik_unreachable += ctrl.Diagnostics().ik_unreachable;
+  s->ik_clamped += ctrl.Diagnostics().ik_clamped;
+  s->torque_saturations += plant.SaturatedJoints();
+  s->joint_stop_contacts += plant.JointsInStop();
+}
+
 }  // namespace
 
-TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& plant_params, const TrotPolicy& policy,
-                    const TrotParams& trot_params, const TrotRunOptions& opt, const TrotObserver& observer) {
-  Require(std::isfinite(opt.duration) && opt.duration > 0, "duration must be > 0 s");
-  Plant plant(model, plant_params);
-  TrotController ctrl(model, policy, trot_params);
+void ValidateRunOptions(const TrotRunOptions& o) {
+  Require(std::isfinite(o.duration) && o.duration > 0, "duration must be > 0 s");
+  Require(std::isfinite(o.settle_time) && o.settle_time >= 0, "settle_time must be a finite number >= 0 s");
+  Require(std::isfinite(o.start_noise) && o.start_noise >= 0, "start_noise must be a finite number >= 0 rad");
+  Require(std::isfinite(o.target_speed), "target_speed must be finite");
+  Require(std::isfinite(o.push_time), "push_time must be finite");
+  if (o.push_time >= 0) {
+    Require(std::isfinite(o.push_force[0]) && std::isfinite(o.push_force[1]) && std::isfinite(o.push_force[2]),
+            "push_force must be finite");
+    Require(std::isfinite(o.push_duration) && o.push_duration > 0, "push_duration must be a finite number > 0 s");
+  }
+}
+
+void SettleForTrot(Plant& plant, TrotController& ctrl, const TrotRunOptions& opt) {
+  // Set-up and settle: the robot stands on its start posture under joint hold, then is perturbed.
   const Vector start = ctrl.StartPosture(plant);
   const JointHold hold = StandOnGround(plant, 0.0, &start);
-  // Let the robot settle on its feet (0.3 s of joint hold) before the trot starts.
+  const int settle_ticks = TickCount(kTrotSettleTime, plant.Params().sim.control_period, "settle");
   StepResult r;
-  for (int k = 0; k < 300 && r.ok(); ++k) r = plant.Step(hold.Torques(plant));
+  for (int k = 0; k < settle_ticks && r.ok(); ++k) r = plant.Step(hold.Torques(plant));
   if (opt.seed != 0) {
     RandomStream rng(opt.seed, 7, 0, 0);
     Vector q = plant.JointPositions();
@@ -40,39 +187,26 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
   }
   plant.ResetTime();
   ctrl.Reset(plant);
+}
+
+TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& plant_params, const TrotPolicy& policy,
+                    const TrotParams& trot_params, const TrotRunOptions& opt, const TrotObserver& observer) {
+  // The control loop: push, controller tick, plant step, then metrics, counters, CSV, fall test.
+  ValidateRunOptions(opt);
+  Plant plant(model, plant_params);
+  const int ticks = TickCount(opt.duration, plant_params.sim.control_period, "duration");
+  TrotController ctrl(model, policy, trot_params);
+  SettleForTrot(plant, ctrl, opt);
 
   TrotSummary s;
   s.commanded_speed = policy.wcpg.V;
   s.standing_height = plant.BasePose().p()[2];
-  const double dt = plant_params.sim.control_period;
-  const int ticks = static_cast<int>(std::llround(opt.duration / dt));
-  const double weight = plant.Weight();
-  s.weight = weight;
-  Running roll, pitch;
-  double x_start = 0, phase_err2 = 0;
-  int phase_n = 0;
-  bool steady = false;
-  std::vector<double> mid(plant.NumJoints()), half(plant.NumJoints());
-  for (int j = 0; j < plant.NumJoints(); ++j) {
-    const BodySpec& b = plant.JointSpec(j);
-    mid[j] = std::isfinite(b.lower) ? 0.5 * (b.lower + b.upper) : 0;
-    half[j] = std::isfinite(b.lower) ? 0.5 * (b.upper - b.lower) : SimTK::Infinity;
-  }
-  std::ofstream csv;
-  if (!opt.csv_path.empty()) {
-    csv.open(opt.csv_path);
-    Require(csv.good(), "cannot write '" + opt.csv_path + "'");
-    csv << "t,x,y,z,roll,pitch,yaw,vx,vy,vz,wx,wy,wz";
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",q_" << plant.JointName(j);
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",qd_" << plant.JointName(j);
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",tau_" << plant.JointName(j);
-    for (int i = 0; i < kNumLegs; ++i) csv << ",fz_" << LegName(i) << ",contact_" << LegName(i);
-    for (int i = 0; i < kNumLegs; ++i) csv << ",phase_" << LegName(i);
-    csv << ",phase_est\n";
-  }
-  const Vec3 heading0 = plant.BasePose().R() * Vec3(1, 0, 0);
-  const Vec3 fwd = Vec3(heading0[0], heading0[1], 0).normalize();
+  s.weight = plant.Weight();
+  TrotMetrics metrics(plant, policy, trot_params, opt);
+  std::unique_ptr<TrotCsv> csv;
+  if (!opt.csv_path.empty()) csv = std::make_unique<TrotCsv>(opt.csv_path, plant);
   const auto wall0 = std::chrono::steady_clock::now();
+  TickSample x;
   for (int k = 0; k < ticks; ++k) {
     const double t = plant.Time();
     if (opt.push_time >= 0) {
@@ -89,60 +223,14 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
       break;
     }
     if (observer) observer(plant, ctrl);
-    const SimTK::Transform X = plant.BasePose();
-    const Rpy rpy = plant.BaseRpy();
-    const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
-    const Vector& ta = plant.AppliedTorques();
-    s.max_roll = std::max(s.max_roll, std::abs(rpy.roll));
-    for (int i = 0; i < kNumLegs; ++i)
-      for (int c = 0; c < 3; ++c)
-        s.max_torque[c] = std::max(s.max_torque[c], std::abs(ta[ctrl.LegSet().Joints(i)[c]]));
-    s.max_pitch = std::max(s.max_pitch, std::abs(rpy.pitch));
-    for (int j = 0; j < plant.NumJoints(); ++j) {
-      if (std::isfinite(half[j])) s.joint_limit_fraction = std::max(s.joint_limit_fraction, std::abs(q[j] - mid[j]) / half[j]);
-    }
-    if (!steady && plant.Time() >= opt.settle_time) {
-      steady = true;
-      x_start = ~X.p() * fwd;
-    }
-    if (steady) {
-      double p = 0, t2 = 0, jl = 0;
-      for (int j = 0; j < plant.NumJoints(); ++j) {
-        p += std::abs(ta[j] * qd[j]);
-        t2 += ta[j] * ta[j];
-        if (std::isfinite(half[j])) {
-          const double sigma = 0.05 * 2 * half[j];
-          const double dl = std::min(q[j] - (mid[j] - half[j]), (mid[j] + half[j]) - q[j]);
-          jl += std::exp(-dl * dl / (2 * sigma * sigma));
-        }
-      }
-      s.energy += p * dt;
-      s.torque_sq += t2 * dt;
-      s.joint_limit_cost += jl * dt;
-      roll.Add(rpy.roll);
-      pitch.Add(rpy.pitch);
-    }
-    if (plant.Time() > trot_params.speed_ramp + 3.0 / std::max(0.1, policy.wcpg.f)) {
-      phase_err2 += ctrl.Diagnostics().phase_error * ctrl.Diagnostics().phase_error;
-      ++phase_n;
-    }
-    if (csv.is_open()) {
-      const SimTK::SpatialVec V = plant.BaseVelocity();
-      csv << plant.Time() << ',' << X.p()[0] << ',' << X.p()[1] << ',' << X.p()[2] << ',' << rpy.roll << ','
-          << rpy.pitch << ',' << rpy.yaw << ',' << V[1][0] << ',' << V[1][1] << ',' << V[1][2] << ',' << V[0][0]
-          << ',' << V[0][1] << ',' << V[0][2];
-      for (int j = 0; j < q.size(); ++j) csv << ',' << q[j];
-      for (int j = 0; j < qd.size(); ++j) csv << ',' << qd[j];
-      for (int j = 0; j < ta.size(); ++j) csv << ',' << ta[j];
-      for (int i = 0; i < kNumLegs; ++i) {
-        const ContactSample c = plant.FootContact(ctrl.LegSet().Foot(i));
-        csv << ',' << c.normal_force << ',' << int(ctrl.Diagnostics().contact[i]);
-      }
-      for (int i = 0; i < kNumLegs; ++i) csv << ',' << ctrl.Diagnostics().wcpg_phase[i];
-      csv << ',' << ctrl.Diagnostics().gain_phase[0] << '\n';
-    }
-    // A fall: trunk below half its standing height, or roll/pitch beyond 1 rad.
-    if (X.p()[2] < 0.5 * s.standing_height || std::abs(rpy.roll) > 1 || std::abs(rpy.pitch) > 1) {
+    x.X = plant.BasePose();
+    x.rpy = plant.BaseRpy();
+    x.q = plant.JointPositions();
+    x.qd = plant.JointVelocities();
+    metrics.Add(plant, ctrl, x, &s);
+    CountClamps(plant, ctrl, &s);
+    if (csv) csv->Row(plant, ctrl, x);
+    if (HasFallen(plant, s.standing_height)) {
       s.fell = true;
       s.fall_time = plant.Time();
       break;
@@ -151,18 +239,8 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
   s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   s.sim_time = plant.Time();
   s.rtf = s.wall_time > 0 ? s.sim_time / s.wall_time : 0;
-  const double steady_time = plant.Time() - opt.settle_time;
-  if (steady && steady_time > 0) {
-    s.distance = ~plant.BasePose().p() * fwd - x_start;
-    s.mean_speed = s.distance / steady_time;
-    s.cot = s.distance > 1e-6 ? s.energy / (weight * s.distance) : SimTK::Infinity;
-  }
-  s.target_speed = opt.target_speed >= 0 ? opt.target_speed : s.commanded_speed;
-  s.speed_error = s.target_speed > 1e-9 ? std::abs(s.mean_speed - s.target_speed) / s.target_speed
-                                        : std::abs(s.mean_speed);
-  s.pitch_roll_var = roll.Var() + pitch.Var();
-  s.phase_error_rms = phase_n ? std::sqrt(phase_err2 / phase_n) : 0;
-  s.frequency = ctrl.Diagnostics().frequency;
+  metrics.Finish(plant, ctrl, &s);
+  if (csv) csv->Commit();
   return s;
 }
 
@@ -184,6 +262,10 @@ Json SummaryToJson(const TrotSummary& s) {
           {"fall_time", s.fell ? Json(s.fall_time) : Json(nullptr)},
           {"phase_error_rms", s.phase_error_rms},
           {"frequency", s.frequency},
+          {"ik_unreachable", s.ik_unreachable},
+          {"ik_clamped", s.ik_clamped},
+          {"torque_saturations", s.torque_saturations},
+          {"joint_stop_contacts", s.joint_stop_contacts},
           {"sim_time", s.sim_time},
           {"rtf", s.rtf},
           {"status", StepStatusName(s.status)},

@@ -21,7 +21,7 @@ struct TrotRunOptions {
   double push_time = -1;         ///< s, start of a trunk push (< 0: none)
   SimTK::Vec3 push_force{0};     ///< N, in G
   double push_duration = 0;      ///< s
-  std::string csv_path;          ///< trajectory CSV (empty: none)
+  std::string csv_path;          ///< trajectory CSV (empty: none), written atomically (lib/atomic_file.h)
   double target_speed = -1;      ///< m/s, speed the speed error is measured against (< 0: the policy's V)
 };
 
@@ -44,7 +44,12 @@ struct TrotSummary {
   double fall_time = -1;         ///< s, -1 if no fall
   double phase_error_rms = 0;    ///< rad, estimator vs WCPG phase, from 3 strides after the start-up ramp
   double frequency = 0;          ///< Hz, estimated stride frequency at the end
-  double stance_slip_max = 0;    ///< m, not computed (0) unless measured
+  // Counters over the control ticks of the trot (not the settle), MuJoCo-warning style: what
+  // the controller and plant clamped. Nonzero values say where the policy asks for the impossible.
+  long ik_unreachable = 0;       ///< leg-ticks whose foot target lay outside the leg's workspace
+  long ik_clamped = 0;           ///< leg-ticks whose IK angles were clamped into the URDF limits
+  long torque_saturations = 0;   ///< joint-ticks where the effort limit clipped the commanded torque
+  long joint_stop_contacts = 0;  ///< joint-ticks with the joint inside its compliant limit stop
   double sim_time = 0, wall_time = 0, rtf = 0;
   StepStatus status = StepStatus::kOk;
   std::string message;
@@ -52,9 +57,22 @@ struct TrotSummary {
   double weight = 0;             ///< N, m g of the robot
 };
 
+/// s of joint hold on the start posture before the trot starts (ticks: this over the control period).
+constexpr double kTrotSettleTime = 0.3;
+
 /// Called every tick after stepping (for logs); may be empty.
 using TrotObserver = std::function<void(const Plant&, const TrotController&)>;
 
+/// Throws Error naming the option (duration, settle_time, start_noise, push_*) unless the
+/// options are usable: finite, durations > 0, push start and length >= 0.
+void ValidateRunOptions(const TrotRunOptions& options);
+
+/// Settles the plant on the controller's start posture, perturbs it (options.seed), and resets
+/// the time and the controller: the state every run starts its trot from.
+void SettleForTrot(Plant& plant, TrotController& ctrl, const TrotRunOptions& options);
+
+/// One trot run from the settled start: the control loop, with metrics, counters, fall test and
+/// the optional CSV. Throws Error for bad options or a CSV that cannot be written.
 TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& plant_params, const TrotPolicy& policy,
                     const TrotParams& trot_params, const TrotRunOptions& options, const TrotObserver& observer = {});
 

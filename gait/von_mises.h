@@ -95,12 +95,13 @@ struct JointGains {
 /// gains are HyQ's (≈ 85 kg); for another robot scale Kp and Kd with the trunk's roll/pitch
 /// inertia (≈ mass × size²), which keeps the closed-loop bandwidth.
 struct GainPolicy {
-  std::array<PhaseScheduledGain, kNumJointGroups> kp;  ///< Nm/rad, per joint group
-  std::array<PhaseScheduledGain, kNumJointGroups> kd;  ///< Nm s/rad, per joint group
-  double kp_roll = 2000.0;   ///< Nm/rad, trunk roll stiffness
-  double kd_roll = 200.0;    ///< Nm s/rad, trunk roll damping
-  double kp_pitch = 2000.0;  ///< Nm/rad, trunk pitch stiffness
-  double kd_pitch = 200.0;   ///< Nm s/rad, trunk pitch damping
+  // Field docs (units, meaning): VisitFields, which --help and errors print.
+  std::array<PhaseScheduledGain, kNumJointGroups> kp;
+  std::array<PhaseScheduledGain, kNumJointGroups> kd;
+  double kp_roll = 2000.0;
+  double kd_roll = 200.0;
+  double kp_pitch = 2000.0;
+  double kd_pitch = 200.0;
 
   GainPolicy() : GainPolicy(RcfDefaults()) {}
 

@@ -100,12 +100,11 @@
 // first tick, so ramp L (or V with L_from_V) from 0 when starting a robot from rest.
 //
 // Output notes.  At lift-off and touch-down the half-ellipse meets the line with a vertical
-// tangent; the filter rounds that corner over a few ms, so |a_OF_H| peaks there: ≈ 260 m/s² at
-// the defaults (b_f = 50), ≈ 120 at b_f = 20 (the foot then dips ≈ 2 mm below the line),
-// ≈ 1000 at b_f = 200.  Feeding that peak into inverse dynamics gives a short torque spike; low-
-// pass or clamp the feed-forward acceleration if it matters.  Cost: Step() ≈ 19 µs with 20
-// sub-steps, ≈ 6 µs with 5 (enough at a 1 kHz tick: the RCF's 20 were for a 4 ms tick);
-// SetParams() recalibrates (≈ 0.25 ms) only when d or b_p change.
+// tangent; the filter rounds that corner over a few ms, so |a_OF_H| peaks there, higher for a
+// stiffer filter (larger b_f; measured peaks in the README).  Feeding that peak into inverse
+// dynamics gives a short torque spike; low-pass or clamp the feed-forward acceleration if it
+// matters.  Cost grows with the filter sub-steps (README); SetParams() recalibrates only when d
+// or b_p change.
 #pragma once
 
 #include <array>
@@ -144,45 +143,46 @@ CouplingMatrix GaitCoupling(Gait gait);
 CouplingMatrix SignedCoupling(Gait gait);
 
 /// Parameters of the WCPG.  The first five are the learned ones (Pontón et al. 2014); the rest
-/// are the oscillator constants with the RCF controller's values (notes §2.6).
+/// are the oscillator constants with the RCF controller's values (notes §2.6). Field docs
+/// (units, meaning): VisitFields, which --help and errors print.
 struct WcpgParams {
-  double H = 0.12;  ///< m, step height: apex of the swing half-ellipse above the origin
-  double L = 0.20;  ///< m, step length: stance stroke and swing ellipse length (<0 walks back)
-  double d = 0.40;  ///< duty factor: stance time / stride time, in (0, 1)
-  double f = 1.90;  ///< Hz, stride frequency
-  double V = 0.95;  ///< m/s, commanded body speed (trunk reference; feet move at L·f/d)
-  bool L_from_V = false;     ///< RCF rule: ignore L and use L = V·d/f
-  std::string gait = "trot";  ///< coupling pattern: trot, pace, bound or walk
-  double k_coup = 0.5;      ///< 1/s, coupling strength Kcoup (RCF 0.5; running trot 0.25)
-  double alpha = 40.0;      ///< 1/s, convergence rate of the primitive along x
-  double gamma = 40.0;      ///< 1/s, convergence rate of the primitive along z
-  double b_p = 50.0;        ///< sharpness of the stance/swing frequency switch (per unit w)
-  double b_f = 50.0;        ///< sharpness of the output filter's stance/swing switch
-  double k_c = 60.0;        ///< 1/s, rate at which the swing output is pulled onto the ellipse
-  double max_rate = 10.0;   ///< m/s, saturation of each component of the output velocity
-  int substeps = 20;        ///< integration sub-steps per Step() (trapezoidal rule)
-  bool adapt_touchdown = false;  ///< start stance at measured contact (see header notes)
-  double td_window = 0.7;        ///< early touch-down accepted below this height, fraction of H
-  double td_search_depth = 0.4;  ///< forced stance this far below the origin, fraction of H
+  double H = 0.12;
+  double L = 0.20;
+  double d = 0.40;
+  double f = 1.90;
+  double V = 0.95;
+  bool L_from_V = false;
+  std::string gait = "trot";
+  double k_coup = 0.5;
+  double alpha = 40.0;
+  double gamma = 40.0;
+  double b_p = 50.0;
+  double b_f = 50.0;
+  double k_c = 60.0;
+  double max_rate = 10.0;
+  int substeps = 20;
+  bool adapt_touchdown = false;
+  double td_window = 0.7;
+  double td_search_depth = 0.4;
 
   template <class Visitor>
   void VisitFields(Visitor& v) {
-    v("H", H, "m, step height (swing apex above the origin)");
+    v("H", H, "m, step height: apex of the swing half-ellipse above the origin");
     v("L", L, "m, step length (stance stroke, swing ellipse length; <0 walks backward)");
     v("d", d, "duty factor, stance time / stride time, in (0, 1)");
     v("f", f, "Hz, stride frequency");
     v("V", V, "m/s, commanded body speed (the feet move at L*f/d in stance)");
     v("L_from_V", L_from_V, "ignore L and use the RCF rule L = V*d/f");
     v("gait", gait, "coupling pattern: trot, pace, bound or walk");
-    v("k_coup", k_coup, "1/s, oscillator coupling strength");
+    v("k_coup", k_coup, "1/s, coupling strength Kcoup (RCF 0.5; running trot 0.25)");
     v("alpha", alpha, "1/s, primitive convergence rate along x");
     v("gamma", gamma, "1/s, primitive convergence rate along z");
-    v("b_p", b_p, "sharpness of the stance/swing frequency switch");
+    v("b_p", b_p, "sharpness of the stance/swing frequency switch (per unit w)");
     v("b_f", b_f, "sharpness of the output filter's stance/swing switch");
-    v("k_c", k_c, "1/s, pull of the swing output onto the ellipse");
+    v("k_c", k_c, "1/s, rate at which the swing output is pulled onto the ellipse");
     v("max_rate", max_rate, "m/s, saturation of each output velocity component");
-    v("substeps", substeps, "integration sub-steps per control tick");
-    v("adapt_touchdown", adapt_touchdown, "start stance at measured contact");
+    v("substeps", substeps, "integration sub-steps per Step() (trapezoidal rule)");
+    v("adapt_touchdown", adapt_touchdown, "start stance at measured contact (see header notes)");
     v("td_window", td_window, "early touch-down accepted below this height, fraction of H");
     v("td_search_depth", td_search_depth, "forced stance this far below the origin, fraction of H");
   }

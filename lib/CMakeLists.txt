@@ -1,5 +1,5 @@
 # lib: shared foundation (errors, parameter groups, file I/O, progress, parallel loops, gnuplot).
-add_library(gaitlab_lib config.cpp io.cpp plot.cpp progress.cpp)
+add_library(gaitlab_lib atomic_file.cpp config.cpp io.cpp plot.cpp progress.cpp)
 target_include_directories(gaitlab_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gaitlab_lib PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen PRIVATE yaml-cpp)
 target_compile_options(gaitlab_lib PRIVATE ${GAITLAB_WARNINGS})

@@ -43,7 +43,7 @@ BenchFigures Loop(const std::string& name, Plant& plant, double duration, Torque
   BenchFigures out;
   out.name = name;
   const double z0 = plant.BasePose().p()[2];
-  const int ticks = static_cast<int>(std::llround(duration / plant.Params().sim.control_period));
+  const int ticks = TickCount(duration, plant.Params().sim.control_period, "bench duration");
   const long steps0 = plant.NumSteps(), evals0 = plant.NumEvaluations();
   SlipMeter slip(plant.NumFeet());
   const double dt = plant.Params().sim.control_period;
@@ -57,7 +57,7 @@ BenchFigures Loop(const std::string& name, Plant& plant, double duration, Torque
     ++done;
     if (!out.status.ok()) break;
     slip.Sample(plant, dt, plant.Time() > 0.5);
-    if (plant.BasePose().p()[2] < 0.5 * z0) out.fell = true;
+    if (HasFallen(plant, z0)) out.fell = true;
   }
   out.sim_time = done * dt;
   out.wall_time = wall;

@@ -20,7 +20,7 @@ struct BenchFigures {
   double max_stance_slip = 0;   ///< m, largest slip distance of a foot within one stance
   double mean_stance_slip = 0;  ///< m, mean over stance phases
   int stance_phases = 0;
-  bool fell = false;            ///< base dropped below half its start height
+  bool fell = false;            ///< HasFallen at some tick (plant.h)
   StepResult status;
 };
 

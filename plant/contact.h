@@ -15,7 +15,8 @@
 // mu_d * stick_length behind the contact point, against the slip direction; a sliding contact
 // whose slip speed falls below transition_velocity sticks again.  Unlike a regularised
 // Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and the tangential
-// stiffness is bounded, so explicit steps of ~1 ms stay stable.
+// stiffness is bounded, so explicit steps of 0.5 ms (the default sim.step) stay stable; at 1 ms
+// the contact damping of a light shank chatters and diverges (README, benchmark table).
 #pragma once
 
 #include <vector>

@@ -9,8 +9,10 @@ bool NonNegative(double x) { return std::isfinite(x) && x >= 0; }
 bool ContactParams::IsValid(std::string* why) const {
   if (model != "elastic_anchor" && model != "smooth_sphere" && model != "hunt_crossley")
     return Fail(why, "contact.model '" + model + "' is unknown (elastic_anchor, smooth_sphere, hunt_crossley)");
-  if (!Positive(stiffness)) return Fail(why, "contact.stiffness must be > 0 Pa");
-  if (!NonNegative(dissipation)) return Fail(why, "contact.dissipation must be >= 0 s/m");
+  // Bounded by physics: steel on steel is E* ~ 1e11 Pa; far beyond, the contact time constant is
+  // below any usable step and Simbody's own Hertz models overflow.
+  if (!Positive(stiffness) || stiffness > 1e12) return Fail(why, "contact.stiffness must be in (0, 1e12] Pa");
+  if (!NonNegative(dissipation) || dissipation > 1e3) return Fail(why, "contact.dissipation must be in [0, 1000] s/m");
   if (!NonNegative(static_friction)) return Fail(why, "contact.static_friction must be >= 0");
   if (!NonNegative(dynamic_friction) || dynamic_friction > static_friction)
     return Fail(why, "contact.dynamic_friction must be in [0, static_friction]");
@@ -33,22 +35,56 @@ bool LimitParams::IsValid(std::string* why) const {
   return true;
 }
 
+const std::vector<IntegratorInfo>& Integrators() {
+  static const std::vector<IntegratorInfo> kTable = {
+      {"semi_explicit_euler", IntegratorKind::kSemiExplicitEuler, true},
+      {"simbody_semi_explicit_euler", IntegratorKind::kSimbodySemiExplicitEuler, true},
+      {"semi_explicit_euler2", IntegratorKind::kSemiExplicitEuler2, false},
+      {"explicit_euler", IntegratorKind::kExplicitEuler, true},
+      {"rk2", IntegratorKind::kRk2, true},
+      {"rk3", IntegratorKind::kRk3, false},
+      {"rkm", IntegratorKind::kRkm, false},
+      {"rkf", IntegratorKind::kRkf, false},
+      {"verlet", IntegratorKind::kVerlet, false},
+      {"cpodes", IntegratorKind::kCpodes, false},
+  };
+  return kTable;
+}
+
+const IntegratorInfo* FindIntegrator(const std::string& name) {
+  for (const IntegratorInfo& i : Integrators())
+    if (name == i.name) return &i;
+  return nullptr;
+}
+
+std::string IntegratorNames(const char* separator) {
+  std::string out;
+  for (const IntegratorInfo& i : Integrators()) out += (out.empty() ? "" : separator) + std::string(i.name);
+  return out;
+}
+
+int TickCount(double duration, double period, const std::string& what) {
+  const double n = duration / period;
+  Require(std::isfinite(n) && n >= 0 && n < 2147483647.0,
+          what + ": " + std::to_string(duration) + " s is not a usable number of " + std::to_string(period) +
+              " s control ticks (at most 2^31)");
+  return static_cast<int>(std::llround(n));
+}
+
 bool SimParams::IsFixedStep() const {
-  return integrator == "semi_explicit_euler" || integrator == "simbody_semi_explicit_euler" ||
-         integrator == "explicit_euler" || integrator == "rk2";
+  const IntegratorInfo* i = FindIntegrator(integrator);
+  return i && i->fixed_step;
 }
 
 bool SimParams::IsValid(std::string* why) const {
-  if (!Positive(control_period) || control_period > 0.1)
-    return Fail(why, "sim.control_period must be in (0, 0.1] s");
-  static const char* kNames[] = {"semi_explicit_euler", "simbody_semi_explicit_euler", "semi_explicit_euler2", "explicit_euler", "rk2",
-                                 "rk3", "rkm", "rkf", "verlet", "cpodes"};
-  bool known = false;
-  for (const char* n : kNames) known |= integrator == n;
-  if (!known) return Fail(why, "sim.integrator '" + integrator + "' is unknown");
+  // Bounded below so that tick and sub-step counts stay far inside int range.
+  if (!(control_period >= 1e-6 && control_period <= 0.1))
+    return Fail(why, "sim.control_period must be in [1e-6, 0.1] s");
+  if (!FindIntegrator(integrator))
+    return Fail(why, "sim.integrator '" + integrator + "' is unknown (" + IntegratorNames(", ") + ")");
   if (!Positive(accuracy) || accuracy > 1) return Fail(why, "sim.accuracy must be in (0, 1]");
-  if (!Positive(step) || step > control_period * (1 + 1e-12))
-    return Fail(why, "sim.step must be in (0, control_period]");
+  if (!(step >= control_period * 1e-6) || step > control_period * (1 + 1e-12))
+    return Fail(why, "sim.step must be in [control_period / 1e6, control_period] s");
   if (!NonNegative(gravity)) return Fail(why, "sim.gravity must be >= 0");
   return true;
 }

@@ -80,18 +80,23 @@ SimTK::Inertia InertiaAboutOrigin(const BodySpec& b) {
 }
 
 std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& system, const SimParams& sim) {
+  const IntegratorInfo* info = FindIntegrator(sim.integrator);
+  Require(info != nullptr, "sim.integrator '" + sim.integrator + "' is unknown");
   std::unique_ptr<SimTK::Integrator> integ;
-  const std::string& n = sim.integrator;
-  if (n == "simbody_semi_explicit_euler") integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(system, sim.step);
-  else if (n == "semi_explicit_euler2") integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
-  else if (n == "explicit_euler") integ = std::make_unique<SimTK::ExplicitEulerIntegrator>(system);
-  else if (n == "rk2") integ = std::make_unique<SimTK::RungeKutta2Integrator>(system);
-  else if (n == "rk3") integ = std::make_unique<SimTK::RungeKutta3Integrator>(system);
-  else if (n == "rkm") integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
-  else if (n == "rkf") integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system);
-  else if (n == "verlet") integ = std::make_unique<SimTK::VerletIntegrator>(system);
-  else if (n == "cpodes") integ = std::make_unique<SimTK::CPodesIntegrator>(system);
-  else throw Error("sim.integrator '" + n + "' is unknown");
+  switch (info->kind) {
+    case IntegratorKind::kSemiExplicitEuler:  // gaitlab's own (StepOwn); Simbody's is the same scheme
+    case IntegratorKind::kSimbodySemiExplicitEuler:
+      integ = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(system, sim.step);
+      break;
+    case IntegratorKind::kSemiExplicitEuler2: integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system); break;
+    case IntegratorKind::kExplicitEuler: integ = std::make_unique<SimTK::ExplicitEulerIntegrator>(system); break;
+    case IntegratorKind::kRk2: integ = std::make_unique<SimTK::RungeKutta2Integrator>(system); break;
+    case IntegratorKind::kRk3: integ = std::make_unique<SimTK::RungeKutta3Integrator>(system); break;
+    case IntegratorKind::kRkm: integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system); break;
+    case IntegratorKind::kRkf: integ = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system); break;
+    case IntegratorKind::kVerlet: integ = std::make_unique<SimTK::VerletIntegrator>(system); break;
+    case IntegratorKind::kCpodes: integ = std::make_unique<SimTK::CPodesIntegrator>(system); break;
+  }
   if (sim.IsFixedStep()) {
     integ->setFixedStepSize(sim.step);
   } else {
@@ -172,7 +177,8 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
     joint_forces_[j].q = int(mb.getFirstQIndex(state_));
   }
   applied_tau_ = Vector(NumJoints(), 0.0);
-  if (params_.sim.integrator != "semi_explicit_euler") integ_ = MakeIntegrator(system_, params_.sim);
+  if (FindIntegrator(params_.sim.integrator)->kind != IntegratorKind::kSemiExplicitEuler)
+    integ_ = MakeIntegrator(system_, params_.sim);
   StateChanged();
 }
 
@@ -304,7 +310,11 @@ StepResult Plant::Step(const Vector& tau) {
   for (int j = 0; j < NumJoints(); ++j) {
     if (!std::isfinite(tau[j]))
       return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
+  }
+  saturated_joints_ = 0;
+  for (int j = 0; j < NumJoints(); ++j) {
     applied_tau_[j] = std::clamp(tau[j], -effort_[j], effort_[j]);
+    saturated_joints_ += applied_tau_[j] != tau[j];
   }
   if (!integ_) return StepOwn();
   try {
@@ -381,12 +391,24 @@ StepResult Plant::CheckFinite(const SimTK::State& s) const {
 }
 
 StepResult Plant::Run(const Vector& tau, double duration) {
-  const int ticks = static_cast<int>(std::llround(duration / params_.sim.control_period));
+  const int ticks = TickCount(duration, params_.sim.control_period, "Plant::Run duration");
   for (int k = 0; k < ticks; ++k) {
     StepResult r = Step(tau);
     if (!r.ok()) return r;
   }
   return {};
+}
+
+int Plant::JointsInStop() const {
+  const Vector& q = State().getQ();
+  int n = 0;
+  for (const JointForceSpec& J : joint_forces_) n += q[J.q] < J.lower || q[J.q] > J.upper;
+  return n;
+}
+
+bool HasFallen(const Plant& plant, double standing_height) {
+  const Rpy rpy = plant.BaseRpy();
+  return plant.BasePose().p()[2] < 0.5 * standing_height || std::abs(rpy.roll) > 1 || std::abs(rpy.pitch) > 1;
 }
 
 long Plant::NumSteps() const {

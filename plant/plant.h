@@ -8,7 +8,7 @@
 // Choosing the integrator (sim.integrator): the default is gaitlab's own fixed-step
 // semi-explicit Euler with sim.step = 0.5 ms (two dynamics evaluations per 1 ms tick). The
 // friction model has bounded stiffness (contact.h), so this step is stable and matches the
-// error-controlled solutions (foot slip within 1 mm of rk3/rkm in `gaitlab bench`); at 1 ms
+// error-controlled solutions in foot slip (`gaitlab bench`; figures in the README); at 1 ms
 // the explicit contact damping of a light shank (~0.2 kg effective mass) sits on the edge of
 // stability and the foot chatters. Use "rkm" (Runge-Kutta-Merson, error-controlled,
 // sim.accuracy) for reference solutions; "cpodes" restarts at every torque change and is slow
@@ -39,6 +39,11 @@ struct StepResult {
 struct Rpy {
   double roll = 0, pitch = 0, yaw = 0;
 };
+
+class Plant;
+/// The fall test of trot runs and plant benchmarks: the trunk below half its standing height
+/// (`standing_height`, m, base origin above z = 0) or rolled or pitched beyond 1 rad.
+bool HasFallen(const Plant& plant, double standing_height);
 
 class Plant {
  public:
@@ -98,6 +103,11 @@ class Plant {
   SimTK::Vector JointPositions() const;
   SimTK::Vector JointVelocities() const;
   const SimTK::Vector& AppliedTorques() const { return applied_tau_; }
+  /// Joints whose commanded torque the effort limit clipped on the last Step (0 with
+  /// limits.saturate_effort off).
+  int SaturatedJoints() const { return saturated_joints_; }
+  /// Joints now beyond their URDF limits, i.e. inside their compliant stop (reads q only).
+  int JointsInStop() const;
   SimTK::Vec3 FootPosition(int foot) const;  ///< sphere centre, in G
   SimTK::Vec3 FootVelocity(int foot) const;
   /// 3 x nu station Jacobian of foot (sphere centre) in G.
@@ -149,6 +159,7 @@ class Plant {
   SimTK::DiscreteVariableIndex tau_index_;
   SimTK::Force::DiscreteForces external_;
   SimTK::Vector applied_tau_;
+  int saturated_joints_ = 0;
   mutable SimTK::State state_;
   std::unique_ptr<SimTK::ContactTrackerSubsystem> tracker_;      ///< only for contact.model = hunt_crossley
   std::unique_ptr<SimTK::CompliantContactSubsystem> compliant_;

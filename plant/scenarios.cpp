@@ -61,7 +61,7 @@ double LowestClearance(const Plant& plant) {
   return lowest;
 }
 int Ticks(const Plant& plant, double duration) {
-  return static_cast<int>(std::llround(duration / plant.Params().sim.control_period));
+  return TickCount(duration, plant.Params().sim.control_period, "scenario duration");
 }
 }  // namespace
 
@@ -119,6 +119,8 @@ RestResult RunRest(std::shared_ptr<const RobotModel> model, const PlantParams& p
 
 DropResult RunDrop(std::shared_ptr<const RobotModel> model, const PlantParams& params, double height,
                    double duration) {
+  Require(std::isfinite(height) && height > 0 && height <= 100,
+          "drop height must be a finite number in (0, 100] m, not " + std::to_string(height));
   Plant plant(std::move(model), params);
   const JointHold hold = StandOnGround(plant, height);
   DropResult out;

@@ -1,5 +1,7 @@
 // Passive contact scenarios (rest, drop, slope) for any URDF with contact spheres, and the
-// joint hold used to keep an articulated robot in its home posture while it stands.
+// joint hold used to keep an articulated robot in its home posture while it stands. The hold
+// is a test fixture, not a controller: it needs only the plant, and the scenarios, the
+// benchmarks and the trot run's settle phase (gait/trot_sim.h) use it to stand a robot up.
 #pragma once
 
 #include <memory>

@@ -1,4 +1,7 @@
-// Static equilibrium of a floating-base robot on chosen stance feet.
+// Floating-base inverse dynamics and static equilibrium on chosen stance feet: queries of the
+// plant's dynamics model. They stay in plant/ because the passive scenarios and benchmarks
+// (scenarios.h, bench.h) need them with no controller; the trot controller uses
+// SolveStanceDynamics as the dynamics model behind its InvDyn term (gait/trot_controller.h).
 #pragma once
 
 #include <vector>
@@ -17,10 +20,8 @@ struct StaticStance {
 /// (minimum norm) whose generalized force on the base's rows is sum J_i,b^T f_i =
 /// (M udot + h)_b + W_base, i.e. they move the base with udot and push it in addition with the
 /// wrench `W_base` (moment about the base origin, force; both in G), and the joint torques
-/// that then follow.
-/// This is how the controller's InvDyn term is computed: the trunk's load (and any trunk
-/// stabilisation wrench) is distributed over the stance feet and mapped through the foot
-/// Jacobians, and the legs' own dynamics come from Simbody.
+/// that then follow. Evaluated at the plant's current state (one InverseDynamics pass and one
+/// foot Jacobian per stance foot).
 StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
                                  const SimTK::SpatialVec& W_base = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
 

@@ -7,4 +7,6 @@ add_subdirectory(learn)
 add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contained_test.sh ${PROJECT_SOURCE_DIR})
 
 # End-to-end CLI checks (JSON interface, bad-input errors).
+# Bad numbers and unwritable outputs on the command line, one error line naming the option.
+add_test(NAME CliBadNumbers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_numbers_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
 add_test(NAME CliEndToEnd COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})

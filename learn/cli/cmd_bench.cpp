@@ -27,8 +27,7 @@ void RegisterBench(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand("bench", "plant speed: real-time factor standing and trot pattern (2 Hz)");
   args->AddTo(cmd, false);
   cmd->add_option("--duration", args->duration, "simulated seconds per case")->capture_default_str()->check(CLI::Range(0.1, 1e4));
-  cmd->add_option("--compare", args->integrators,
-                  "also run these integrators (comma list, e.g. rk3,semi_explicit_euler2,cpodes)")
+  cmd->add_option("--compare", args->integrators, "also run these integrators (comma list of " + IntegratorNames(",") + ")")
       ->delimiter(',');
   cmd->callback([args] {
     auto model = args->LoadModel();
@@ -65,7 +64,7 @@ void RegisterBench(CLI::App& root) {
     for (const std::string& name : args->integrators) {
       PlantParams p = base;
       p.sim.integrator = name;
-      RequireValid(p.sim);
+      RequireValid(p.sim, "--compare");
       alts.push_back(run(p));
     }
     if (!alts.empty()) out["alternatives"] = alts;

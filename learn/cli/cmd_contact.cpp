@@ -21,7 +21,7 @@ void RegisterContact(CLI::App& root) {
   cmd->add_option("scenario", args->scenario, "rest | drop | slope")->required()->check(
       CLI::IsMember({"rest", "drop", "slope"}));
   args->AddTo(cmd, false);
-  cmd->add_option("--height", args->height, "drop height of the lowest sphere (m)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--height", args->height, "drop height of the lowest sphere (m)")->capture_default_str()->check(CLI::Range(1e-6, 100.0));
   cmd->add_option("--angle", args->angle_deg, "slope angle (deg)")->capture_default_str()->check(CLI::Range(-60.0, 60.0));
   cmd->add_option("--duration", args->duration, "simulated time (s)")->capture_default_str()->check(CLI::Range(0.001, 1e4));
   cmd->callback([args] {

@@ -1,4 +1,5 @@
 // gaitlab simulate: one trot run with the default (RCF) policy, a learned one, or a gait table's.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -51,7 +52,8 @@ void RegisterSimulate(CLI::App& root) {
       opt.push_time = args->push[0];
       opt.push_force = SimTK::Vec3(args->push[1], args->push[2], 0);
       opt.push_duration = args->push[3];
-      Require(opt.push_duration >= 0 && opt.push_time >= 0, "--push: T and DUR must be >= 0");
+      for (double v : args->push) Require(std::isfinite(v), "--push: T, Fx, Fy and DUR must be finite numbers");
+      Require(opt.push_time >= 0 && opt.push_duration > 0, "--push: T must be >= 0 s and DUR > 0 s");
     }
     const TrotSummary s = RunTrot(model, params, policy, trot, opt);
     Json j = SummaryToJson(s);
@@ -59,9 +61,12 @@ void RegisterSimulate(CLI::App& root) {
     j["speed"] = args->speed;
     if (args->json) return PrintJson(j);
     std::printf("%s trot at %.2f m/s for %.1f s: mean speed %.3f m/s (error %.1f%%), CoT %.3f, max roll %.3f, "
-                "max pitch %.3f rad, %s, %.1fx real time\n",
+                "max pitch %.3f rad, %s, %.1fx real time\n"
+                "  clamps: %ld IK unreachable, %ld IK clamped (leg-ticks), %ld torque saturations, %ld joint-stop "
+                "contacts (joint-ticks)\n",
                 model->name.c_str(), args->speed, s.sim_time, s.mean_speed, 100 * s.speed_error, s.cot, s.max_roll,
-                s.max_pitch, s.fell ? ("FELL at " + std::to_string(s.fall_time) + " s").c_str() : "no fall", s.rtf);
+                s.max_pitch, s.fell ? ("FELL at " + std::to_string(s.fall_time) + " s").c_str() : "no fall", s.rtf,
+                s.ik_unreachable, s.ik_clamped, s.torque_saturations, s.joint_stop_contacts);
   });
 }
 

@@ -465,11 +465,11 @@ void ExpectSameSummary(const TrotSummary& a, const TrotSummary& b) {
   const double fa[] = {a.commanded_speed, a.mean_speed, a.speed_error, a.distance, a.energy, a.cot,
                        a.pitch_roll_var, a.max_roll, a.max_pitch, a.max_torque[0], a.max_torque[1],
                        a.max_torque[2], a.torque_sq, a.joint_limit_fraction, a.joint_limit_cost, a.fall_time,
-                       a.phase_error_rms, a.frequency, a.stance_slip_max, a.sim_time, a.standing_height};
+                       a.phase_error_rms, a.frequency, a.sim_time, a.standing_height};
   const double fb[] = {b.commanded_speed, b.mean_speed, b.speed_error, b.distance, b.energy, b.cot,
                        b.pitch_roll_var, b.max_roll, b.max_pitch, b.max_torque[0], b.max_torque[1],
                        b.max_torque[2], b.torque_sq, b.joint_limit_fraction, b.joint_limit_cost, b.fall_time,
-                       b.phase_error_rms, b.frequency, b.stance_slip_max, b.sim_time, b.standing_height};
+                       b.phase_error_rms, b.frequency, b.sim_time, b.standing_height};
   for (size_t i = 0; i < sizeof fa / sizeof fa[0]; ++i)
     EXPECT_TRUE(SameBits(fa[i], fb[i])) << "field " << i << ": " << fa[i] << " vs " << fb[i];
   EXPECT_EQ(a.fell, b.fell);

@@ -1,0 +1,18 @@
+#include "gait/measurement.h"
+
+namespace gaitlab {
+
+void MeasureRobot(const Plant& plant, const Legs& legs, double contact_force, RobotMeasurement* m) {
+  m->time = plant.Time();
+  m->X_GB = plant.BasePose();
+  m->V_GB = plant.BaseVelocity();
+  m->rpy = plant.BaseRpy();
+  m->q = plant.JointPositions();
+  m->qd = plant.JointVelocities();
+  for (int i = 0; i < kNumLegs; ++i) {
+    const ContactSample c = plant.FootContact(legs.Foot(i));
+    m->contact[i] = c.in_contact && c.normal_force > contact_force;
+  }
+}
+
+}  // namespace gaitlab
