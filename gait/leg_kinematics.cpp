@@ -21,6 +21,8 @@ Eigen::Vector3d ToEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
 double Sign(double x) { return x >= 0 ? 1.0 : -1.0; }
 
+// Kept apart from lib/math.h WrapPi on purpose: WrapPi (fmod-based) differs from remainder in
+// the last bits, and those bits change the shipped policies and gait table (measured).
 double WrapPiRemainder(double a) { return std::remainder(a, 2 * kPi); }
 
 // Angle of an in-plane 2-vector with coordinates (along e_z, along e_x): rotation about e_y

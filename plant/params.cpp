@@ -1,5 +1,7 @@
 #include "plant/params.h"
 
+#include <cstdio>
+
 namespace gaitlab {
 namespace {
 bool Positive(double x) { return std::isfinite(x) && x > 0; }
@@ -65,9 +67,11 @@ std::string IntegratorNames(const char* separator) {
 
 int TickCount(double duration, double period, const std::string& what) {
   const double n = duration / period;
-  Require(std::isfinite(n) && n >= 0 && n < 2147483647.0,
-          what + ": " + std::to_string(duration) + " s is not a usable number of " + std::to_string(period) +
-              " s control ticks (at most 2^31)");
+  if (!(std::isfinite(n) && n >= 0 && n < 2147483647.0)) {
+    char msg[128];
+    std::snprintf(msg, sizeof msg, ": %g s is not a usable number of %g s control ticks (0 to 2^31)", duration, period);
+    throw Error(what + msg);
+  }
   return static_cast<int>(std::llround(n));
 }
 
