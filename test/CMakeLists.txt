@@ -8,8 +8,9 @@ add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contai
 
 # End-to-end CLI checks, one entry per subcommand (test/cli/<name>_test.sh, helpers in
 # test/cli/lib.sh), so that a failure names the subcommand; Cli.errors holds the bad-input
-# checks shared by all of them.
-foreach(_cli info contact dynamics bench simulate learn fit table evaluate errors)
+# checks shared by all of them, Cli.bad_numbers the numbers and unwritable outputs that must be
+# refused with one line naming the option.
+foreach(_cli info contact dynamics bench simulate learn fit table evaluate errors bad_numbers)
   add_test(NAME Cli.${_cli}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
   set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)
