@@ -5,8 +5,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "lib/format.h"
 #include "lib/io.h"
+#include "lib/json.h"
 #include "lib/math.h"
+#include "lib/plot.h"
 
 namespace gaitlab {
 namespace {
@@ -17,13 +20,6 @@ constexpr double kOnGrid = 1e-9;  // m/s: a speed this close to a grid speed tak
 constexpr int kNumLearnedWcpg = 5;
 const char* const kGainNames[6] = {"kp_haa", "kp_hfe", "kp_kfe", "kd_haa", "kd_hfe", "kd_kfe"};
 const char* const kTrunkNames[4] = {"kp_roll", "kd_roll", "kp_pitch", "kd_pitch"};
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 const PhaseScheduledGain& Gain(const GainPolicy& g, int k) { return k < 3 ? g.kp[k] : g.kd[k - 3]; }
 
@@ -60,36 +56,23 @@ std::vector<double> ProfilePhases(int samples) {
 
 // ---- reading a table back ----
 
-struct TableReader {
-  std::string source;
-  const Json& At(const Json& j, const std::string& key, const std::string& where) const {
-    Require(j.is_object() && j.contains(key), source + ": " + where + "." + key + " is missing");
-    return j.at(key);
-  }
-  double Number(const Json& j, const std::string& where) const {
-    Require(j.is_number() && std::isfinite(j.get<double>()), source + ": " + where + " must be a finite number");
-    return j.get<double>();
-  }
-  double Mean(const Json& row, const std::string& set, const std::string& name, const std::string& where) const {
-    return Number(At(At(At(row, set, where), name, where + "." + set), "mean", where + "." + set + "." + name),
-                  where + "." + set + "." + name + ".mean");
-  }
-};
-
-// The regressed values of one row, SpeedParameterNames() order.
-std::vector<double> RowValues(const TableReader& r, const Json& row, int n_bases, const std::string& where) {
+// The regressed values of one row, SpeedParameterNames() order; `where` names the row ("FILE: rows[i]").
+std::vector<double> RowValues(const Json& row, int n_bases, const std::string& where) {
   std::vector<double> v;
-  for (const char* name : {"H", "L", "d", "f", "V"}) v.push_back(r.Mean(row, "wcpg", name, where));
-  for (const char* name : kGainNames) {
-    const Json& m = r.At(r.At(r.At(row, "gains", where), name, where + ".gains"), "mean",
-                         where + ".gains." + name);
-    Require(m.is_array() && static_cast<int>(m.size()) == n_bases,
-            r.source + ": " + where + ".gains." + name + ".mean must list " + std::to_string(n_bases) + " weights");
-    for (size_t i = 0; i < m.size(); ++i) {
-      v.push_back(r.Number(m[i], where + ".gains." + name + ".mean[" + std::to_string(i) + "]"));
-    }
+  const Json& wcpg = JsonField(row, "wcpg", where);
+  for (const char* name : {"H", "L", "d", "f", "V"}) {
+    v.push_back(JsonNumber(JsonField(wcpg, name, where + ".wcpg"), "mean", where + ".wcpg." + name));
   }
-  for (const char* name : kTrunkNames) v.push_back(r.Mean(row, "gains", name, where));
+  const Json& gains = JsonField(row, "gains", where);
+  for (const char* name : kGainNames) {
+    const std::string at = where + ".gains." + name;
+    const std::vector<double> m = JsonNumbers(JsonField(gains, name, where + ".gains"), "mean", at, n_bases);
+    Require(static_cast<int>(m.size()) == n_bases, at + ".mean must list " + std::to_string(n_bases) + " weights");
+    v.insert(v.end(), m.begin(), m.end());
+  }
+  for (const char* name : kTrunkNames) {
+    v.push_back(JsonNumber(JsonField(gains, name, where + ".gains"), "mean", where + ".gains." + name));
+  }
   return v;
 }
 
@@ -174,31 +157,32 @@ void WriteGaitTable(const SpeedModel& model, const std::string& json_path, const
 }
 
 TrotPolicy PolicyFromTable(const Json& table, double speed, const std::string& source) {
-  const TableReader r{source};
+  const std::string where = source + ": table";
   try {
     Require(table.is_object() && table.value("format", "") == std::string(kFormat),
             source + ": not a gait table (format '" + kFormat + "')");
-    Require(r.At(table, "version", "table") == kVersion, source + ": gait table version " +
-                                                            r.At(table, "version", "table").dump() + " is not supported");
-    const Json& fixed = r.At(table, "fixed", "table");
-    const Json& nb = r.At(fixed, "n_bases", "table.fixed");
-    Require(nb.is_number_integer() && nb.get<int>() >= 2, source + ": table.fixed.n_bases must be an integer >= 2");
-    const int n_bases = nb.get<int>();
-    const double intersection = r.Number(r.At(fixed, "intersection", "table.fixed"), "table.fixed.intersection");
-    const Json& rows = r.At(table, "rows", "table");
-    Require(rows.is_array() && !rows.empty(), source + ": table.rows must be a non-empty list");
+    Require(JsonField(table, "version", where) == kVersion, source + ": gait table version " +
+                                                              JsonField(table, "version", where).dump() +
+                                                              " is not supported");
+    const Json& fixed = JsonField(table, "fixed", where);
+    const int n_bases = JsonInt(fixed, "n_bases", where + ".fixed", 2, kMaxSpeedModelBases);
+    const double intersection = JsonNumber(fixed, "intersection", where + ".fixed");
+    const Json& rows = JsonField(table, "rows", where);
+    Require(rows.is_array() && !rows.empty(), where + ".rows must be a non-empty list");
+    Require(rows.size() <= kMaxGaitTableRows, where + ".rows lists " + std::to_string(rows.size()) +
+                                                  " rows, at most " + std::to_string(kMaxGaitTableRows) + " allowed");
     std::vector<double> speeds;
     for (size_t i = 0; i < rows.size(); ++i) {
-      const std::string where = "rows[" + std::to_string(i) + "]";
-      speeds.push_back(r.Number(r.At(rows[i], "speed", where), where + ".speed"));
-      Require(i == 0 || speeds[i] > speeds[i - 1], source + ": table speeds must be ascending (" + where + ")");
+      const std::string row = "rows[" + std::to_string(i) + "]";
+      speeds.push_back(JsonNumber(rows[i], "speed", source + ": " + row));
+      Require(i == 0 || speeds[i] > speeds[i - 1], source + ": table speeds must be ascending (" + row + ")");
     }
     Require(std::isfinite(speed) && speed >= speeds.front() - kOnGrid && speed <= speeds.back() + kOnGrid,
-            source + ": speed " + Num(speed) + " m/s is outside the gait table's grid [" + Num(speeds.front()) + ", " +
-                Num(speeds.back()) + "] m/s");
+            source + ": speed " + FormatNumber(speed) + " m/s is outside the gait table's grid [" +
+                FormatNumber(speeds.front()) + ", " + FormatNumber(speeds.back()) + "] m/s");
     size_t hi = std::lower_bound(speeds.begin(), speeds.end(), speed) - speeds.begin();
     std::vector<double> values;
-    auto row_values = [&](size_t i) { return RowValues(r, rows[i], n_bases, "rows[" + std::to_string(i) + "]"); };
+    auto row_values = [&](size_t i) { return RowValues(rows[i], n_bases, source + ": rows[" + std::to_string(i) + "]"); };
     if (hi < speeds.size() && speeds[hi] - speed <= kOnGrid) {
       values = row_values(hi);
     } else if (hi > 0 && speed - speeds[hi - 1] <= kOnGrid) {
@@ -208,25 +192,20 @@ TrotPolicy PolicyFromTable(const Json& table, double speed, const std::string& s
       const double t = (speed - speeds[hi - 1]) / (speeds[hi] - speeds[hi - 1]);
       for (size_t k = 0; k < a.size(); ++k) values.push_back(a[k] + t * (b[k] - a[k]));
     }
-    return PolicyFromValues(values, r.At(fixed, "wcpg", "table.fixed"), n_bases, intersection, source);
+    return PolicyFromValues(values, JsonField(fixed, "wcpg", where + ".fixed"), n_bases, intersection, source);
   } catch (const nlohmann::json::exception& e) {
     throw Error(source + ": " + e.what());
   }
 }
 
 TrotPolicy PolicyFromTable(const std::string& path, double speed) {
-  Json j;
-  try {
-    j = Json::parse(ReadFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": " + e.what());
-  }
+  const Json j = ReadJsonFile(path);
   return PolicyFromTable(j, speed, path);
 }
 
 // ---- gnuplot ----
 
-std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir) {
+void WriteGaitTablePlotData(const Json& table, const std::string& dir) {
   Require(table.is_object() && table.value("format", "") == std::string(kFormat), "not a gait table (format '" +
                                                                                        std::string(kFormat) + "')");
   MakeDirectories(dir);
@@ -273,59 +252,26 @@ std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir) {
   WriteFileAtomic(dir + "/wcpg.dat", "# speed H H_sd L L_sd d d_sd f f_sd V V_sd extrapolated\n" + wcpg_dat.str());
   WriteFileAtomic(dir + "/wcpg_learned.dat", "# speed H L d f V\n" + learned_wcpg.str());
 
+}
+
+std::string PlotGaitTable(const Json& table, const std::string& dir) {
+  WriteGaitTablePlotData(table, dir);
+  const Json& rows = table.at("rows");
   const std::vector<double> ls = table.at("learned_speeds").get<std::vector<double>>();
-  std::ostringstream gp;
-  gp << "# gnuplot script written by gaitlab fit --plots; run `gnuplot gait_table.gp` in this folder.\n"
-     << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) { set terminal pngcairo size 1100,800 font ',11' } "
-        "else { set terminal png size 1100,800 }\n"
-     << "vmin = " << ls.front() << "; vmax = " << ls.back() << "\n"
-     << "set palette defined (0 '#30123b', 1 '#4686fb', 2 '#1ae4b6', 3 '#a2fc3c', 4 '#fabb39', 5 '#e4460a', 6 '#7a0403')\n"
-     << "\n# (a) KFE stiffness over phase and speed (cf. Pontón et al. 2014, Fig. 6)\n"
-     << "set output 'kp_kfe_surface.png'\n"
-     << "set multiplot layout 1,2 title 'KFE stiffness K_P over gait phase and speed: GP mean, learned policies in "
-        "black'\n"
-     << "set xrange [0:1]\nset yrange [" << table.at("speeds").front().get<double>() << ":"
-     << table.at("speeds").back().get<double>() << "]\n"
-     << "set xlabel 'phase (0 = touch-down)'\nset ylabel 'speed (m/s)'\n"
-     << "set zlabel 'K_P KFE (Nm/rad)' rotate parallel\nset ticslevel 0\nset view 58,32\n"
-     << "set pm3d at s\nset grid\nunset key\nunset colorbox\n"
-     << "splot 'kp_kfe_surface.dat' u 1:2:3 with pm3d, 'kp_kfe_learned.dat' u 1:2:3 with lines lw 3 lc rgb 'black'\n"
-     << "set colorbox\nset cblabel 'K_P KFE (Nm/rad)'\nset xlabel 'normalised phase (0 = touch-down)'\n"
-     << "set title 'black: learned speeds; dashed: lift-off (phase = d); pale: extrapolated' font ',10'\n"
-     << "set key bottom right box opaque\n"
-     << "set object 1 rect from graph 0, graph 0 to graph 1, first vmin fc rgb '#ffffff' fs transparent solid 0.45 "
-        "noborder front\n"
-     << "set object 2 rect from graph 0, first vmax to graph 1, graph 1 fc rgb '#ffffff' fs transparent solid 0.45 "
-        "noborder front\n"
-     << "plot 'kp_kfe_surface.dat' u 1:2:3 with image notitle, "
-        "'kp_kfe_learned.dat' u 1:2 with lines lw 2 lc rgb 'black' title 'learned', "
-        "'liftoff.dat' u 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'lift-off'\n"
-     << "unset multiplot\nunset object 1\nunset object 2\nunset title\nunset pm3d\nunset key\nunset cblabel\n"
-     << "set xrange [*:*]\nset yrange [*:*]\n"
-     << "\n# (b) WCPG parameters over speed: GP mean +- 2 sd and the learned values\n"
-     << "set output 'wcpg_vs_speed.png'\nset grid\nset xrange [" << table.at("speeds").front().get<double>() << ":"
-     << table.at("speeds").back().get<double>() << "]\n"
-     << "set multiplot layout 3,2 title 'WCPG parameters over speed: GP mean, +-2 sd band, learned policies (dots); "
-        "dashed = learned range'\n";
-  const char* labels[] = {"H (m)", "L (m)", "d", "f (Hz)", "V (m/s)"};
-  for (int k = 0; k < kNumLearnedWcpg; ++k) {
-    const int m = 2 + 2 * k, sd = m + 1;
-    // The key goes in the corner a monotone trend leaves free: top left if rising, top right if falling.
-    const double first = rows.front().at("wcpg").at(wcpg[k]).at("mean").get<double>();
-    const double last = rows.back().at("wcpg").at(wcpg[k]).at("mean").get<double>();
-    gp << "set xlabel 'speed (m/s)'\nset ylabel '" << labels[k] << "'\nset key "
-       << (last >= first ? "top left" : "top right") << " box opaque\n"
-       << "set arrow 1 from vmin, graph 0 to vmin, graph 1 nohead dt 2 lc rgb 'grey40'\n"
-       << "set arrow 2 from vmax, graph 0 to vmax, graph 1 nohead dt 2 lc rgb 'grey40'\n"
-       << "plot 'wcpg.dat' u 1:($" << m << "-2*$" << sd << "):($" << m << "+2*$" << sd
-       << ") with filledcurves fc rgb '#b8cff5' title '+-2 sd', '' u 1:" << m
-       << " with lines lw 2 lc rgb '#1f4e9c' title 'GP mean', 'wcpg_learned.dat' u 1:" << k + 2
-       << " with points pt 7 ps 1.3 lc rgb '#c0392b' title 'learned'\n";
+  const std::vector<double> grid = table.at("speeds").get<std::vector<double>>();
+  // The key goes in the corner a monotone trend leaves free: top left if rising, top right if falling.
+  std::string keys;
+  for (const char* p : {"H", "L", "d", "f", "V"}) {
+    const double first = rows.front().at("wcpg").at(p).at("mean").get<double>();
+    const double last = rows.back().at("wcpg").at(p).at("mean").get<double>();
+    keys += std::string(keys.empty() ? "" : " ") + (last >= first ? "left" : "right");
   }
-  gp << "unset multiplot\nunset arrow 1\nunset arrow 2\n";
-  const std::string script = dir + "/gait_table.gp";
-  WriteFileAtomic(script, gp.str());
-  return script;
+  return RunPlotScript("gait_table.gp", dir,
+                       {{"vmin", FormatNumber(ls.front())},
+                        {"vmax", FormatNumber(ls.back())},
+                        {"smin", FormatNumber(grid.front())},
+                        {"smax", FormatNumber(grid.back())},
+                        {"keys", "'" + keys + "'"}});
 }
 
 }  // namespace gaitlab

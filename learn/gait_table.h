@@ -31,6 +31,10 @@
 
 namespace gaitlab {
 
+/// Most rows a gait table file may list (a grid of 0.05 m/s over [0, 3] m/s has 61); files with
+/// more are refused before anything is allocated for them.
+constexpr size_t kMaxGaitTableRows = 100000;
+
 /// The grid speeds of the options (m/s, rounded to 1e-9).  Throws Error unless options are valid.
 std::vector<double> GaitTableSpeeds(const SpeedModelOptions& options);
 
@@ -47,14 +51,18 @@ void WriteGaitTable(const SpeedModel& model, const std::string& json_path, const
 TrotPolicy PolicyFromTable(const Json& table, double speed, const std::string& source = "gait table");
 TrotPolicy PolicyFromTable(const std::string& path, double speed);
 
-/// Writes gnuplot data files and a script `gait_table.gp` into `dir` (created if missing) for
+/// Writes the gnuplot data files of the table's plots into `dir` (created if missing):
+/// kp_kfe_surface.dat, kp_kfe_learned.dat, liftoff.dat, wcpg.dat, wcpg_learned.dat (their columns
+/// are listed at the top of scripts/plots/gait_table.gp, which draws them).
+void WriteGaitTablePlotData(const Json& table, const std::string& dir);
+
+/// Writes the data files and draws, with the shipped script scripts/plots/gait_table.gp, into `dir`:
 ///   (a) kp_kfe_surface.png: the KFE stiffness over normalised phase [0, 1] x the grid's speeds, as
 ///       a surface (cf. Pontón et al. 2014, Fig. 6) and as a map, with the learned policies' profiles
 ///       drawn on both, the lift-off phase d(v) and the extrapolated speeds shaded on the map;
 ///   (b) wcpg_vs_speed.png: GP mean ± 2 sd of H, L, d, f, V over speed (5 panels) with the learned
 ///       values and the learned range.
-/// Run `gnuplot gait_table.gp` in `dir` to draw them (pngcairo if the gnuplot has it, else png).
-/// Returns the script's path.
-std::string WriteGaitTablePlotFiles(const Json& table, const std::string& dir);
+/// Returns RunPlotScript's status ("ok", "gnuplot not found", "gnuplot failed (see LOG)").
+std::string PlotGaitTable(const Json& table, const std::string& dir);
 
 }  // namespace gaitlab

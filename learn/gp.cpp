@@ -8,11 +8,12 @@
 #include <memory>
 #include <numeric>
 #include <random>
-#include <sstream>
 
 #include <ceres/ceres.h>
 
+#include "lib/format.h"
 #include "lib/io.h"
+#include "lib/json.h"
 #include "lib/math.h"
 
 namespace gaitlab {
@@ -26,13 +27,6 @@ constexpr double kMaxAbsLogHyper = 50.0;
 constexpr double kDuplicateTolerance = 1e-9;
 // An output whose standard deviation is below this fraction of |mean| (or exactly 0) is constant.
 constexpr double kConstantTolerance = 1e-12;
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 std::string OutputLabel(const std::vector<std::string>& names, size_t d) {
   if (d < names.size() && !names[d].empty()) return "'" + names[d] + "' (output " + std::to_string(d) + ")";
@@ -139,46 +133,6 @@ std::vector<Eigen::Vector3d> StartingPoints(const GpOptions& o, const LogPrior& 
   return starts;
 }
 
-// ---- JSON helpers: every read names the source and the field ----
-const Json& Field(const Json& j, const std::string& key, const std::string& where) {
-  Require(j.is_object(), where + " must be an object");
-  auto it = j.find(key);
-  Require(it != j.end(), where + "." + key + " is missing");
-  return *it;
-}
-double GetNumber(const Json& j, const std::string& key, const std::string& where) {
-  const Json& v = Field(j, key, where);
-  Require(v.is_number(), where + "." + key + " must be a number");
-  const double x = v.get<double>();
-  Require(std::isfinite(x), where + "." + key + " must be finite");
-  return x;
-}
-int GetInt(const Json& j, const std::string& key, const std::string& where) {
-  const Json& v = Field(j, key, where);
-  Require(v.is_number_integer(), where + "." + key + " must be an integer");
-  return v.get<int>();
-}
-bool GetBool(const Json& j, const std::string& key, const std::string& where) {
-  const Json& v = Field(j, key, where);
-  Require(v.is_boolean(), where + "." + key + " must be true or false");
-  return v.get<bool>();
-}
-std::string GetString(const Json& j, const std::string& key, const std::string& where) {
-  const Json& v = Field(j, key, where);
-  Require(v.is_string(), where + "." + key + " must be a string");
-  return v.get<std::string>();
-}
-std::vector<double> GetNumbers(const Json& j, const std::string& key, const std::string& where) {
-  const Json& v = Field(j, key, where);
-  Require(v.is_array(), where + "." + key + " must be a list of numbers");
-  std::vector<double> out;
-  for (const Json& x : v) {
-    Require(x.is_number(), where + "." + key + " must be a list of numbers");
-    out.push_back(x.get<double>());
-  }
-  return out;
-}
-
 Json HyperToJson(const GpHyperparameters& h) {
   return Json{{"length_scale", h.length_scale},
               {"signal_variance", h.signal_variance},
@@ -186,9 +140,9 @@ Json HyperToJson(const GpHyperparameters& h) {
 }
 GpHyperparameters HyperFromJson(const Json& j, const std::string& where) {
   GpHyperparameters h;
-  h.length_scale = GetNumber(j, "length_scale", where);
-  h.signal_variance = GetNumber(j, "signal_variance", where);
-  h.noise_variance = GetNumber(j, "noise_variance", where);
+  h.length_scale = JsonNumber(j, "length_scale", where);
+  h.signal_variance = JsonNumber(j, "signal_variance", where);
+  h.noise_variance = JsonNumber(j, "noise_variance", where);
   Require(h.length_scale > 0 && h.signal_variance > 0 && h.noise_variance >= 0,
           where + ": length_scale and signal_variance must be > 0, noise_variance >= 0");
   return h;
@@ -212,21 +166,21 @@ Json SummaryToJson(const GpFitSummary& s) {
               {"loo_mean_squared_z", s.loo_mean_squared_z}};
 }
 void SummaryFromJson(const Json& j, const std::string& where, GpFitSummary* s) {
-  s->constant_target = GetBool(j, "constant_target", where);
-  s->fitted = GetBool(j, "fitted", where);
-  s->log_marginal_likelihood = GetNumber(j, "log_marginal_likelihood", where);
-  s->objective = GetNumber(j, "objective", where);
-  s->termination_type = GetString(j, "termination_type", where);
-  s->message = GetString(j, "message", where);
-  s->brief_report = GetString(j, "brief_report", where);
-  s->starts = GetInt(j, "starts", where);
-  s->restarts = GetInt(j, "restarts", where);
-  s->successful_starts = GetInt(j, "successful_starts", where);
-  s->best_start = GetInt(j, "best_start", where);
-  s->iterations = GetInt(j, "iterations", where);
-  s->gradient_check_error = GetNumber(j, "gradient_check_error", where);
-  s->loo_rmse = GetNumber(j, "loo_rmse", where);
-  s->loo_mean_squared_z = GetNumber(j, "loo_mean_squared_z", where);
+  s->constant_target = JsonBool(j, "constant_target", where);
+  s->fitted = JsonBool(j, "fitted", where);
+  s->log_marginal_likelihood = JsonNumber(j, "log_marginal_likelihood", where);
+  s->objective = JsonNumber(j, "objective", where);
+  s->termination_type = JsonString(j, "termination_type", where);
+  s->message = JsonString(j, "message", where);
+  s->brief_report = JsonString(j, "brief_report", where);
+  s->starts = JsonInt(j, "starts", where);
+  s->restarts = JsonInt(j, "restarts", where);
+  s->successful_starts = JsonInt(j, "successful_starts", where);
+  s->best_start = JsonInt(j, "best_start", where);
+  s->iterations = JsonInt(j, "iterations", where);
+  s->gradient_check_error = JsonNumber(j, "gradient_check_error", where);
+  s->loo_rmse = JsonNumber(j, "loo_rmse", where);
+  s->loo_mean_squared_z = JsonNumber(j, "loo_mean_squared_z", where);
 }
 
 constexpr const char* kFormat = "gaitlab.gaussian_process";
@@ -246,33 +200,33 @@ bool GpOptions::IsValid(std::string* why) const {
   if (max_iterations < 1) {
     return fail("max_iterations must be >= 1 (got " + std::to_string(max_iterations) + ")");
   }
-  if (!non_negative(function_tolerance)) return fail("function_tolerance must be >= 0 (got " + Num(function_tolerance) + ")");
-  if (!non_negative(gradient_tolerance)) return fail("gradient_tolerance must be >= 0 (got " + Num(gradient_tolerance) + ")");
-  if (!non_negative(parameter_tolerance)) return fail("parameter_tolerance must be >= 0 (got " + Num(parameter_tolerance) + ")");
+  if (!non_negative(function_tolerance)) return fail("function_tolerance must be >= 0 (got " + FormatNumber(function_tolerance) + ")");
+  if (!non_negative(gradient_tolerance)) return fail("gradient_tolerance must be >= 0 (got " + FormatNumber(gradient_tolerance) + ")");
+  if (!non_negative(parameter_tolerance)) return fail("parameter_tolerance must be >= 0 (got " + FormatNumber(parameter_tolerance) + ")");
   if (!positive(prior_length_scale_fraction)) {
-    return fail("prior_length_scale_fraction must be > 0 (got " + Num(prior_length_scale_fraction) + ")");
+    return fail("prior_length_scale_fraction must be > 0 (got " + FormatNumber(prior_length_scale_fraction) + ")");
   }
   if (!positive(prior_log_length_scale_sd)) {
-    return fail("prior_log_length_scale_sd must be > 0 (got " + Num(prior_log_length_scale_sd) + ")");
+    return fail("prior_log_length_scale_sd must be > 0 (got " + FormatNumber(prior_log_length_scale_sd) + ")");
   }
   if (!positive(prior_signal_variance)) {
-    return fail("prior_signal_variance must be > 0 (got " + Num(prior_signal_variance) + ")");
+    return fail("prior_signal_variance must be > 0 (got " + FormatNumber(prior_signal_variance) + ")");
   }
   if (!positive(prior_log_signal_variance_sd)) {
-    return fail("prior_log_signal_variance_sd must be > 0 (got " + Num(prior_log_signal_variance_sd) + ")");
+    return fail("prior_log_signal_variance_sd must be > 0 (got " + FormatNumber(prior_log_signal_variance_sd) + ")");
   }
   if (!positive(prior_noise_variance)) {
-    return fail("prior_noise_variance must be > 0 (got " + Num(prior_noise_variance) + ")");
+    return fail("prior_noise_variance must be > 0 (got " + FormatNumber(prior_noise_variance) + ")");
   }
   if (!positive(prior_log_noise_variance_sd)) {
-    return fail("prior_log_noise_variance_sd must be > 0 (got " + Num(prior_log_noise_variance_sd) + ")");
+    return fail("prior_log_noise_variance_sd must be > 0 (got " + FormatNumber(prior_log_noise_variance_sd) + ")");
   }
-  if (!positive(restart_spread)) return fail("restart_spread must be > 0 (got " + Num(restart_spread) + ")");
+  if (!positive(restart_spread)) return fail("restart_spread must be > 0 (got " + FormatNumber(restart_spread) + ")");
   if (!non_negative(noise_variance_floor)) {
-    return fail("noise_variance_floor must be >= 0 (got " + Num(noise_variance_floor) + ")");
+    return fail("noise_variance_floor must be >= 0 (got " + FormatNumber(noise_variance_floor) + ")");
   }
   if (!positive(gradient_check_step) || gradient_check_step > 0.1) {
-    return fail("gradient_check_step must be in (0, 0.1] (got " + Num(gradient_check_step) + ")");
+    return fail("gradient_check_step must be in (0, 0.1] (got " + FormatNumber(gradient_check_step) + ")");
   }
   return true;
 }
@@ -296,13 +250,13 @@ void ValidateGpData(const GpData& data) {
                                         std::to_string(data.targets.size()) + " target rows");
   for (size_t i = 0; i < n; ++i) {
     Require(std::isfinite(data.inputs[i]),
-            "GP: training input " + std::to_string(i) + " is not finite (" + Num(data.inputs[i]) + ")");
+            "GP: training input " + std::to_string(i) + " is not finite (" + FormatNumber(data.inputs[i]) + ")");
   }
   const size_t D = data.targets[0].size();
-  Require(D >= 1, "GP: target row 0 (input " + Num(data.inputs[0]) + ") is empty");
+  Require(D >= 1, "GP: target row 0 (input " + FormatNumber(data.inputs[0]) + ") is empty");
   for (size_t i = 1; i < n; ++i) {
     Require(data.targets[i].size() == D,
-            "GP: target row " + std::to_string(i) + " (input " + Num(data.inputs[i]) + ") has " +
+            "GP: target row " + std::to_string(i) + " (input " + FormatNumber(data.inputs[i]) + ") has " +
                 std::to_string(data.targets[i].size()) + " values, row 0 has " + std::to_string(D));
   }
   Require(data.output_names.empty() || data.output_names.size() == D,
@@ -311,8 +265,8 @@ void ValidateGpData(const GpData& data) {
   for (size_t i = 0; i < n; ++i) {
     for (size_t d = 0; d < D; ++d) {
       Require(std::isfinite(data.targets[i][d]),
-              "GP: target " + OutputLabel(data.output_names, d) + " at input " + Num(data.inputs[i]) +
-                  " (row " + std::to_string(i) + ") is not finite (" + Num(data.targets[i][d]) + ")");
+              "GP: target " + OutputLabel(data.output_names, d) + " at input " + FormatNumber(data.inputs[i]) +
+                  " (row " + std::to_string(i) + ") is not finite (" + FormatNumber(data.targets[i][d]) + ")");
     }
   }
   std::vector<size_t> order(n);
@@ -324,7 +278,7 @@ void ValidateGpData(const GpData& data) {
     const double va = data.inputs[a], vb = data.inputs[b];
     Require(vb - va > kDuplicateTolerance * std::max(1.0, std::abs(vb)),
             "GP: training inputs " + std::to_string(std::min(a, b)) + " and " +
-                std::to_string(std::max(a, b)) + " are duplicates (" + Num(va) + " and " + Num(vb) +
+                std::to_string(std::max(a, b)) + " are duplicates (" + FormatNumber(va) + " and " + FormatNumber(vb) +
                 "); every training input must be distinct");
   }
 }
@@ -371,7 +325,7 @@ bool GpLogMarginalLikelihood(const Eigen::VectorXd& x, const Eigen::MatrixXd& Y,
 
 GpGradientCheck CheckGpGradient(const Eigen::VectorXd& x, const Eigen::MatrixXd& Y,
                                 const Eigen::Vector3d& log_hyper, double noise_floor, double step) {
-  Require(std::isfinite(step) && step > 0.0, "CheckGpGradient: step must be > 0 (got " + Num(step) + ")");
+  Require(std::isfinite(step) && step > 0.0, "CheckGpGradient: step must be > 0 (got " + FormatNumber(step) + ")");
   GpGradientCheck c;
   double f = 0.0;
   c.ok = GpLogMarginalLikelihood(x, Y, log_hyper, noise_floor, &f, &c.analytic);
@@ -535,7 +489,7 @@ GaussianProcess GaussianProcess::WithHyperparameters(const GpData& data,
                 h.signal_variance > 0 && std::isfinite(h.noise_variance) && h.noise_variance >= 0,
             "GP: hyperparameters of " + OutputLabel(gp.names_, d) +
                 ": length_scale and signal_variance must be > 0 and noise_variance >= 0, got (" +
-                Num(h.length_scale) + ", " + Num(h.signal_variance) + ", " + Num(h.noise_variance) + ")");
+                FormatNumber(h.length_scale) + ", " + FormatNumber(h.signal_variance) + ", " + FormatNumber(h.noise_variance) + ")");
     gp.hyper_[d] = h;
     GpFitSummary& s = gp.summaries_[d];
     s.constant_target = gp.constant_[d];
@@ -584,9 +538,9 @@ void GaussianProcess::Factorise() {
     const Eigen::LLT<Eigen::MatrixXd> llt(K);
     Require(llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0.0).all(),
             "GP: kernel matrix of " + OutputLabel(names_, static_cast<size_t>(d)) +
-                " is not positive definite at length_scale " + Num(h.length_scale) +
-                ", signal_variance " + Num(h.signal_variance) + ", noise_variance " +
-                Num(h.noise_variance) + "; raise noise_variance_floor");
+                " is not positive definite at length_scale " + FormatNumber(h.length_scale) +
+                ", signal_variance " + FormatNumber(h.signal_variance) + ", noise_variance " +
+                FormatNumber(h.noise_variance) + "; raise noise_variance_floor");
     chol_[d] = llt.matrixL();
     alpha_.col(d) = llt.solve(standardised_.col(d));
     summaries_[d].log_marginal_likelihood =
@@ -617,7 +571,7 @@ const GpHyperparameters& GaussianProcess::hyperparameters(int output) const {
 
 GpPrediction GaussianProcess::Predict(double input, bool include_noise) const {
   RequireModel("Predict");
-  Require(std::isfinite(input), "GP: prediction input is not finite (" + Num(input) + ")");
+  Require(std::isfinite(input), "GP: prediction input is not finite (" + FormatNumber(input) + ")");
   const Eigen::Index D = targets_.cols();
   GpPrediction out;
   out.mean.resize(D);
@@ -692,14 +646,14 @@ Json GaussianProcess::ToJson() const {
 GaussianProcess GaussianProcess::FromJson(const Json& j, const std::string& source) {
   try {
     Require(j.is_object(), "a GP model must be a JSON object");
-    Require(GetString(j, "format", "model") == kFormat,
+    Require(JsonString(j, "format", "model") == kFormat,
             "model.format is not '" + std::string(kFormat) + "'");
-    const int version = GetInt(j, "version", "model");
+    const int version = JsonInt(j, "version", "model");
     Require(version == kVersion, "model.version " + std::to_string(version) + " is not supported (expected " +
                                      std::to_string(kVersion) + ")");
     GpOptions options;
     try {
-      gaitlab::FromJson(Field(j, "options", "model"), "options", &options);
+      gaitlab::FromJson(JsonField(j, "options", "model"), "options", &options);
     } catch (const Error&) {
       // FromJson has read the values before validating them: name the bad field here too.
       std::string why;
@@ -708,15 +662,17 @@ GaussianProcess GaussianProcess::FromJson(const Json& j, const std::string& sour
     }
 
     GpData data;
-    data.inputs = GetNumbers(j, "inputs", "model");
-    const Json& outputs = Field(j, "outputs", "model");
+    data.inputs = JsonNumbers(j, "inputs", "model", kGpMaxInputs);
+    const Json& outputs = JsonField(j, "outputs", "model");
     Require(outputs.is_array() && !outputs.empty(), "model.outputs must be a non-empty list");
+    Require(outputs.size() <= kGpMaxOutputs, "model.outputs lists " + std::to_string(outputs.size()) +
+                                                 " outputs, at most " + std::to_string(kGpMaxOutputs) + " allowed");
     const size_t n = data.inputs.size(), D = outputs.size();
     data.targets.assign(n, std::vector<double>(D));
     for (size_t d = 0; d < D; ++d) {
       const std::string where = "model.outputs[" + std::to_string(d) + "]";
-      data.output_names.push_back(GetString(outputs[d], "name", where));
-      const std::vector<double> t = GetNumbers(outputs[d], "targets", where);
+      data.output_names.push_back(JsonString(outputs[d], "name", where));
+      const std::vector<double> t = JsonNumbers(outputs[d], "targets", where);
       Require(t.size() == n, where + ".targets has " + std::to_string(t.size()) + " values for " +
                                  std::to_string(n) + " inputs");
       for (size_t i = 0; i < n; ++i) data.targets[i][d] = t[i];
@@ -725,12 +681,12 @@ GaussianProcess GaussianProcess::FromJson(const Json& j, const std::string& sour
     for (size_t d = 0; d < D; ++d) {
       const std::string where = "model.outputs[" + std::to_string(d) + "]";
       const Json& o = outputs[d];
-      gp.mean_[d] = GetNumber(o, "mean", where);
-      gp.scale_[d] = GetNumber(o, "scale", where);
+      gp.mean_[d] = JsonNumber(o, "mean", where);
+      gp.scale_[d] = JsonNumber(o, "scale", where);
       Require(gp.scale_[d] > 0, where + ".scale must be > 0");
-      gp.constant_[d] = GetBool(o, "constant", where);
-      gp.hyper_[d] = HyperFromJson(Field(o, "hyperparameters", where), where + ".hyperparameters");
-      SummaryFromJson(Field(o, "summary", where), where + ".summary", &gp.summaries_[d]);
+      gp.constant_[d] = JsonBool(o, "constant", where);
+      gp.hyper_[d] = HyperFromJson(JsonField(o, "hyperparameters", where), where + ".hyperparameters");
+      SummaryFromJson(JsonField(o, "summary", where), where + ".summary", &gp.summaries_[d]);
     }
     const std::vector<GpFitSummary> saved = gp.summaries_;
     gp.Standardise();

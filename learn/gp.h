@@ -58,6 +58,11 @@
 
 namespace gaitlab {
 
+/// Most training inputs and outputs a saved GP may hold (GaussianProcess::FromJson refuses larger
+/// files before allocating: n inputs cost an n x n factorisation, n x D targets are stored).
+constexpr size_t kGpMaxInputs = 4096;
+constexpr size_t kGpMaxOutputs = 65536;
+
 /// How a GaussianProcess is fitted.  Priors are log-normal: median and standard deviation of the
 /// logarithm (natural log; 1.0 means "within a factor e ~ 2.7 at one sigma").
 struct GpOptions {

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <sstream>
 
+#include "lib/format.h"
 #include "lib/io.h"
+#include "lib/json.h"
 
 namespace gaitlab {
 namespace {
@@ -17,13 +19,6 @@ constexpr int kVersion = 1;
 constexpr const char* kLearnedWcpg[] = {"H", "L", "d", "f", "V"};
 constexpr int kNumLearnedWcpg = 5;
 constexpr double kSameSpeed = 1e-9;  // m/s: two learned speeds closer than this are the same speed
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 // First parameter index of each group for N bases (size kNumSpeedGroups + 1).
 std::vector<int> GroupBegin(int n_bases) {
@@ -45,30 +40,6 @@ Json FixedWcpg(const WcpgParams& w) {
   for (const char* name : kLearnedWcpg) j.erase(name);
   return j;
 }
-
-// A read of a model file that names the source and the field on every failure.
-struct Reader {
-  std::string where;
-  const Json& At(const Json& j, const std::string& key) const {
-    Require(j.is_object() && j.contains(key), where + ": '" + key + "' is missing");
-    return j.at(key);
-  }
-  double Number(const Json& j, const std::string& key) const {
-    const Json& v = At(j, key);
-    Require(v.is_number() && std::isfinite(v.get<double>()), where + ": '" + key + "' must be a finite number");
-    return v.get<double>();
-  }
-  std::vector<double> Numbers(const Json& j, const std::string& key) const {
-    const Json& v = At(j, key);
-    Require(v.is_array(), where + ": '" + key + "' must be a list of numbers");
-    std::vector<double> out;
-    for (const Json& x : v) {
-      Require(x.is_number() && std::isfinite(x.get<double>()), where + ": '" + key + "' must hold finite numbers");
-      out.push_back(x.get<double>());
-    }
-    return out;
-  }
-};
 
 }  // namespace
 
@@ -122,11 +93,11 @@ void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
   for (const LearnedPolicy& lp : policies) {
     const std::string& src = lp.source;
     Require(std::isfinite(lp.speed) && lp.speed >= 0,
-            src + ": speed must be a finite number >= 0 m/s (got " + Num(lp.speed) + ")");
+            src + ": speed must be a finite number >= 0 m/s (got " + FormatNumber(lp.speed) + ")");
     const std::vector<double> values = Values(lp.policy);
     const std::vector<std::string> names = SpeedParameterNames(lp.policy.gains.n_bases());
     for (size_t k = 0; k < values.size(); ++k) {
-      Require(std::isfinite(values[k]), src + ": parameter '" + names[k] + "' is not finite (" + Num(values[k]) + ")");
+      Require(std::isfinite(values[k]), src + ": parameter '" + names[k] + "' is not finite (" + FormatNumber(values[k]) + ")");
     }
     std::string why;
     Require(lp.policy.wcpg.IsValid(&why), src + ": invalid wcpg: " + why);
@@ -151,7 +122,7 @@ void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
   std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->speed < b->speed; });
   for (size_t i = 1; i < sorted.size(); ++i) {
     Require(sorted[i]->speed - sorted[i - 1]->speed > kSameSpeed,
-            "duplicate speed " + Num(sorted[i]->speed) + " m/s: " + sorted[i - 1]->source + " and " +
+            "duplicate speed " + FormatNumber(sorted[i]->speed) + " m/s: " + sorted[i - 1]->source + " and " +
                 sorted[i]->source);
   }
 }
@@ -170,12 +141,7 @@ std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir) {
   std::sort(candidates.begin(), candidates.end());
   std::vector<LearnedPolicy> out;
   for (const auto& [path, required] : candidates) {
-    Json j;
-    try {
-      j = Json::parse(ReadFile(path));
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(path + ": " + e.what());
-    }
+    const Json j = ReadJsonFile(path);
     const bool is_policy = j.is_object() && j.contains("wcpg") && j.contains("gains");
     if (!is_policy) {
       Require(!required, path + ": not a policy (an object with 'wcpg' and 'gains')");
@@ -226,24 +192,24 @@ bool SpeedModelOptions::IsValid(std::string* why) const {
     std::string gp_why;
     if (!gp(g).IsValid(&gp_why)) return fail(std::string("gp_") + SpeedGroupName(g) + ": " + gp_why);
   }
-  if (!std::isfinite(grid_min) || grid_min < 0) return fail("grid_min must be >= 0 m/s (got " + Num(grid_min) + ")");
+  if (!std::isfinite(grid_min) || grid_min < 0) return fail("grid_min must be >= 0 m/s (got " + FormatNumber(grid_min) + ")");
   if (!std::isfinite(grid_max) || grid_max < grid_min) {
-    return fail("grid_max must be >= grid_min (got " + Num(grid_max) + ")");
+    return fail("grid_max must be >= grid_min (got " + FormatNumber(grid_max) + ")");
   }
-  if (!std::isfinite(grid_step) || grid_step <= 0) return fail("grid_step must be > 0 m/s (got " + Num(grid_step) + ")");
+  if (!std::isfinite(grid_step) || grid_step <= 0) return fail("grid_step must be > 0 m/s (got " + FormatNumber(grid_step) + ")");
   if ((grid_max - grid_min) / grid_step > 1e5) return fail("grid_step gives more than 1e5 grid speeds");
   if (phase_samples < 2 || phase_samples > 100000) {
     return fail("phase_samples must be in [2, 100000] (got " + std::to_string(phase_samples) + ")");
   }
-  if (!(min_duty > 0 && min_duty < 1)) return fail("min_duty must be in (0, 1) (got " + Num(min_duty) + ")");
+  if (!(min_duty > 0 && min_duty < 1)) return fail("min_duty must be in (0, 1) (got " + FormatNumber(min_duty) + ")");
   if (!(max_duty > min_duty && max_duty < 1)) {
-    return fail("max_duty must be in (min_duty, 1) (got " + Num(max_duty) + ")");
+    return fail("max_duty must be in (min_duty, 1) (got " + FormatNumber(max_duty) + ")");
   }
   if (!(std::isfinite(min_step_height) && min_step_height > 0)) {
-    return fail("min_step_height must be > 0 m (got " + Num(min_step_height) + ")");
+    return fail("min_step_height must be > 0 m (got " + FormatNumber(min_step_height) + ")");
   }
   if (!(std::isfinite(min_frequency) && min_frequency > 0)) {
-    return fail("min_frequency must be > 0 Hz (got " + Num(min_frequency) + ")");
+    return fail("min_frequency must be > 0 Hz (got " + FormatNumber(min_frequency) + ")");
   }
   return true;
 }
@@ -293,7 +259,7 @@ TrotPolicy SpeedModel::MakePolicy(const std::vector<double>& values) const {
 
 SpeedPrediction SpeedModel::PredictDetail(double speed) const {
   Require(!gps_.empty(), "SpeedModel::Predict on an empty model");
-  Require(std::isfinite(speed), "speed model: cannot predict at speed " + Num(speed));
+  Require(std::isfinite(speed), "speed model: cannot predict at speed " + FormatNumber(speed));
   SpeedPrediction p;
   p.speed = speed;
   p.extrapolated = Extrapolates(speed);
@@ -443,40 +409,42 @@ Json SpeedModel::ToJson() const {
 }
 
 SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
-  const Reader r{source};
+  const std::string where = source + ": model";
   try {
     Require(j.is_object() && j.value("format", "") == std::string(kFormat),
             source + ": not a speed model (format '" + kFormat + "')");
-    Require(r.At(j, "version") == kVersion, source + ": speed model version " + r.At(j, "version").dump() +
-                                                " is not supported (expected " + std::to_string(kVersion) + ")");
+    Require(JsonField(j, "version", where) == kVersion, source + ": speed model version " +
+                                                         JsonField(j, "version", where).dump() +
+                                                         " is not supported (expected " + std::to_string(kVersion) + ")");
     SpeedModel m;
-    gaitlab::FromJson(r.At(j, "options"), "options", &m.options_);
-    const Json& fixed = r.At(j, "fixed");
-    const Json& n = r.At(fixed, "n_bases");
-    Require(n.is_number_integer() && n.get<int>() >= 2, source + ": fixed.n_bases must be an integer >= 2");
-    m.n_bases_ = n.get<int>();
-    m.intersection_ = r.Number(fixed, "intersection");
-    m.fixed_wcpg_ = r.At(fixed, "wcpg");
+    gaitlab::FromJson(JsonField(j, "options", where), "options", &m.options_);
+    const Json& fixed = JsonField(j, "fixed", where);
+    m.n_bases_ = JsonInt(fixed, "n_bases", where + ".fixed", 2, kMaxSpeedModelBases);
+    m.intersection_ = JsonNumber(fixed, "intersection", where + ".fixed");
+    m.fixed_wcpg_ = JsonField(fixed, "wcpg", where + ".fixed");
     m.names_ = SpeedParameterNames(m.n_bases_);
     m.group_begin_ = GroupBegin(m.n_bases_);
-    Require(r.At(j, "parameters") == Json(m.names_),
+    Require(JsonField(j, "parameters", where) == Json(m.names_),
             source + ": 'parameters' do not match the regressed parameters of " + std::to_string(m.n_bases_) + " bases");
-    const Json& learned = r.At(j, "learned");
+    const Json& learned = JsonField(j, "learned", where);
     Require(learned.is_array() && learned.size() >= 2, source + ": 'learned' must list >= 2 learned speeds");
-    for (const Json& l : learned) {
-      m.speeds_.push_back(r.Number(l, "speed"));
-      const Json& src = r.At(l, "source");
-      Require(src.is_string(), source + ": learned source must be a string");
-      m.sources_.push_back(src.get<std::string>());
-      m.values_.push_back(r.Numbers(l, "values"));
+    Require(learned.size() <= kMaxLearnedSpeeds, source + ": 'learned' lists " + std::to_string(learned.size()) +
+                                                     " speeds, at most " + std::to_string(kMaxLearnedSpeeds) +
+                                                     " allowed");
+    for (size_t i = 0; i < learned.size(); ++i) {
+      const Json& l = learned[i];
+      const std::string at = where + ".learned[" + std::to_string(i) + "]";
+      m.speeds_.push_back(JsonNumber(l, "speed", at));
+      m.sources_.push_back(JsonString(l, "source", at));
+      m.values_.push_back(JsonNumbers(l, "values", at, m.names_.size()));
       Require(m.values_.back().size() == m.names_.size(), source + ": learned values have the wrong length");
       Require(m.speeds_.size() < 2 || m.speeds_[m.speeds_.size() - 2] < m.speeds_.back(),
               source + ": learned speeds must be ascending");
     }
-    const Json& groups = r.At(j, "groups");
+    const Json& groups = JsonField(j, "groups", where);
     for (int g = 0; g < kNumSpeedGroups; ++g) {
       const std::string name = SpeedGroupName(g);
-      m.gps_.push_back(GaussianProcess::FromJson(r.At(groups, name), source + ": groups." + name));
+      m.gps_.push_back(GaussianProcess::FromJson(JsonField(groups, name, where + ".groups"), source + ": groups." + name));
       const GaussianProcess& gp = m.gps_.back();
       const std::vector<std::string> expected(m.names_.begin() + m.group_begin_[g],
                                               m.names_.begin() + m.group_begin_[g + 1]);
@@ -501,12 +469,7 @@ SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
 void SpeedModel::Save(const std::string& path) const { WriteFileAtomic(path, ToJson().dump(1) + "\n"); }
 
 SpeedModel SpeedModel::Load(const std::string& path) {
-  Json j;
-  try {
-    j = Json::parse(ReadFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": " + e.what());
-  }
+  const Json j = ReadJsonFile(path);
   return FromJson(j, path);
 }
 

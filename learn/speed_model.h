@@ -13,14 +13,12 @@
 // sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
 // speeds and many outputs); the WCPG group fits each of its five parameters its own:
 //   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  Per-parameter hyperparameters
-//             (SpeedModelOptions::wcpg_gp.shared_hyperparameters = false by default), chosen on
-//             leave-one-speed-out error: on the shipped HyQ policies (8 speeds, data/gait_table)
-//             the five differ in how cleanly they follow the speed -- V and L almost linearly, f
-//             and d with the learner's scatter on top -- and one shared noise level smoothed V
-//             and L as much as f.  Per parameter, the LOO RMSE / range fell for all five: H 15.7
-//             -> 13.6%, L 13.3 -> 10.2%, d 15.8 -> 14.3%, f 21.5 -> 16.4%, V 7.3 -> 2.0%, and the
-//             mean z^2 moved towards 1 (V 0.16 -> 0.93, f 2.2 -> 1.1).  Five outputs of very
-//             different character gain nothing from pooling; 24 weights of one profile do.
+//             (SpeedModelOptions::wcpg_gp.shared_hyperparameters = false by default): the five
+//             follow the speed with very different scatter (V and L almost linearly, f and d with
+//             the learner's noise on top), so one shared noise level would smooth V and L as much
+//             as f.  Five outputs of very different character gain nothing from pooling; 24
+//             weights of one profile do.  Choose per group on leave-one-speed-out error (the fit
+//             summary); the figures measured on the shipped HyQ policies are in README.md.
 //   * "kp"    the 3N stiffness weights: N neighbouring samples over phase of three joint
 //             stiffness profiles.  Neighbouring weights describe one smooth profile, so they
 //             change with speed together; they share units (Nm/rad) and the learner's exploration.
@@ -68,6 +66,11 @@
 #include "lib/config.h"
 
 namespace gaitlab {
+
+/// Most Von Mises bases per gain a model or gait table file may declare, and most learned speeds
+/// a model file may list: larger values are refused before anything is allocated for them.
+constexpr int kMaxSpeedModelBases = 256;
+constexpr size_t kMaxLearnedSpeeds = 1000;
 
 /// A policy learned for one speed.
 struct LearnedPolicy {

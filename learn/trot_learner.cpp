@@ -583,6 +583,12 @@ Json SummaryBrief(const TrotSummary& s) {
 
 }  // namespace
 
+Json ValidationJson(const LearnResult& r, const LearnOptions& options) {
+  return Json{{"duration", options.validate},
+              {"learned", SummaryBrief(r.learned_validation)},
+              {"initial", SummaryBrief(r.initial_validation)}};
+}
+
 std::vector<std::string> WriteLearnOutputs(const std::string& dir, const LearnResult& r,
                                            const TrotParameterSpace& space, const LearnOptions& options,
                                            const std::string& robot_name) {
@@ -619,10 +625,7 @@ std::vector<std::string> WriteLearnOutputs(const std::string& dir, const LearnRe
              {"rollouts_per_second", r.rollouts_per_second},
              {"resumed_from", r.resumed_from},
              {"wall_time", last.wall_time}};
-  if (options.validate > 0)
-    learn["validation"] = Json{{"duration", options.validate},
-                               {"learned", SummaryBrief(r.learned_validation)},
-                               {"initial", SummaryBrief(r.initial_validation)}};
+  if (options.validate > 0) learn["validation"] = ValidationJson(r, options);
   WriteFileAtomic(dir + "/learn.json", learn.dump(2) + "\n");
 
   std::vector<std::string> pngs;

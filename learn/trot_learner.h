@@ -164,6 +164,10 @@ class TrotLearner {
   TrotParameterSpace space_;
 };
 
+/// learn.json's "validation": the `options.validate` s runs of the learned and the initial policy
+/// (fell, mean_speed, speed_error, cot, pitch_roll_var, max_roll, max_pitch, sim_time each).
+Json ValidationJson(const LearnResult& r, const LearnOptions& options);
+
 /// The files of a finished run: policy.json, learning_curve.csv, impedance.csv, learn.json and,
 /// if gnuplot is installed, learning_curve.png and impedance.png.  Returns the PNGs written.
 std::vector<std::string> WriteLearnOutputs(const std::string& out_dir, const LearnResult& r,

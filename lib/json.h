@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lib/error.h"
+#include "lib/io.h"
 
 namespace gaitlab {
 
@@ -84,6 +85,17 @@ inline std::vector<double> JsonToNumbers(const Json& a, const std::string& where
 inline std::vector<double> JsonNumbers(const Json& j, const std::string& key, const std::string& where,
                                        size_t max_size = kJsonMaxArray) {
   return JsonToNumbers(JsonField(j, key, where), where + "." + key, max_size);
+}
+
+/// The JSON document in the file at `path`; throws Error naming the file if it cannot be read or
+/// parsed.
+inline Json ReadJsonFile(const std::string& path) {
+  const std::string text = ReadFile(path);
+  try {
+    return Json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": " + e.what());
+  }
 }
 
 /// Eigen vector <-> JSON list.

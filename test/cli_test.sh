@@ -145,7 +145,7 @@ if "$G" simulate --table "$T/table.json" --speed 0.8 --duration 0.5 --json | pyt
 import json,sys; d=json.load(sys.stdin); assert d['status']=='ok' and not d['fell'] and abs(d['commanded_speed']-0.8)<1e-2, d  # V = GP mean of V = v"; then
   ok "simulate --table"; else bad "simulate --table"; fi
 if "$G" fit --policies "$T/pol" --out "$T/model.json" --plots "$T/plots" >/dev/null 2>"$T/plots.err" &&
-   [ -s "$T/plots/gait_table.gp" ] && [ -s "$T/plots/kp_kfe_surface.dat" ] && [ -s "$T/plots/wcpg.dat" ] &&
+   [ ! -e "$T/plots/gait_table.gp" ] && [ -s "$T/plots/kp_kfe_surface.dat" ] && [ -s "$T/plots/wcpg.dat" ] &&
    { ! command -v gnuplot >/dev/null || { [ -s "$T/plots/kp_kfe_surface.png" ] && [ -s "$T/plots/wcpg_vs_speed.png" ]; }; }; then
   ok "fit --plots"; else bad "fit --plots ($(cat "$T/plots.err"))"; fi
 cp "$T/pol/v0.3/policy.json" "$T/one/a.json"

@@ -11,7 +11,6 @@
 #include "learn/cli/common.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
-#include "lib/plot.h"
 
 namespace gaitlab::cli {
 void RegisterFit(CLI::App& root) {
@@ -28,7 +27,7 @@ void RegisterFit(CLI::App& root) {
   cmd->add_option("--out", args->out, "model JSON to write")->required();
   cmd->add_option("--table-json", args->table_json, "gait table JSON to write (for simulate --table)");
   cmd->add_option("--table-csv", args->table_csv, "gait table CSV to write");
-  cmd->add_option("--plots", args->plots, "folder for gnuplot data, script and PNGs (KFE stiffness surface, WCPG vs speed)");
+  cmd->add_option("--plots", args->plots, "folder for gnuplot data and PNGs (KFE stiffness surface, WCPG vs speed)");
   cmd->add_option("--config", args->config, "options file (JSON/YAML) with groups speed_model, gp_wcpg, gp_kp, gp_kd, gp_trunk");
   cmd->add_option("--set", args->sets, "group.field=value, e.g. speed_model.grid_max=2.5 or gp_kp.restarts=8");
   cmd->add_flag("--json", args->json, "print the fit summary as JSON");
@@ -47,7 +46,7 @@ void RegisterFit(CLI::App& root) {
     WriteGaitTable(model, args->table_json, args->table_csv);
     std::string plots_note;
     if (!args->plots.empty()) {
-      plots_note = RunGnuplot(WriteGaitTablePlotFiles(GaitTableJson(model), args->plots));
+      plots_note = PlotGaitTable(GaitTableJson(model), args->plots);
     }
     const SpeedModelSummary summary = model.Summary();
     // Where on the grid the model's mean had to be clamped to a valid value, per parameter.

@@ -48,52 +48,6 @@ PlantParams RobotArgs::LoadParams(ConfigSet* extra) const {
   return p;
 }
 
-std::vector<double> ParseSpeedList(const std::string& text, const std::string& option) {
-  auto number = [&](const std::string& t) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(t, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    Require(used == t.size() && !t.empty() && std::isfinite(x), option + ": '" + t + "' is not a number");
-    return x;
-  };
-  std::vector<double> v;
-  const size_t c1 = text.find(':');
-  if (c1 != std::string::npos) {
-    const size_t c2 = text.find(':', c1 + 1);
-    Require(c2 != std::string::npos, option + ": expected FIRST:LAST:STEP, got '" + text + "'");
-    const double a = number(text.substr(0, c1)), b = number(text.substr(c1 + 1, c2 - c1 - 1)),
-                 step = number(text.substr(c2 + 1));
-    Require(step > 0, option + ": STEP must be > 0");
-    Require(b >= a, option + ": LAST must be >= FIRST");
-    const int n = static_cast<int>(std::floor((b - a) / step + 1e-9));
-    Require(n < 10000, option + ": too many speeds");
-    for (int i = 0; i <= n; ++i) v.push_back(std::round((a + i * step) * 1e9) / 1e9);
-  } else {
-    size_t start = 0;
-    while (start <= text.size()) {
-      const size_t comma = text.find(',', start);
-      v.push_back(number(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
-  for (size_t i = 0; i < v.size(); ++i) {
-    Require(v[i] >= 0 && v[i] <= 3, option + ": speed " + std::to_string(v[i]) + " is outside [0, 3] m/s");
-    Require(i == 0 || v[i] > v[i - 1], option + ": speeds must be ascending and distinct");
-  }
-  return v;
-}
-
-std::string SpeedDir(const std::string& root, double speed) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "/speed_%.2f", speed);
-  return root + buf;
-}
-
 void PrintJson(const Json& j) { std::cout << j.dump(2) << std::endl; }
 
 }  // namespace gaitlab::cli

@@ -34,14 +34,6 @@ struct RobotArgs {
 std::string DefaultUrdf();
 std::string DataDir();
 
-/// Speeds from "FIRST:LAST:STEP" (LAST included when on the step) or "a,b,c" (m/s, each in
-/// [0, 3], ascending, distinct).  Errors name `option`.
-std::vector<double> ParseSpeedList(const std::string& text, const std::string& option);
-
-/// ROOT/speed_V.VV: the folder of the policy learned at `speed` in a table run (gaitlab table
-/// writes DIR/policies/speed_V.VV/, gaitlab evaluate --direct reads DIR/speed_V.VV/).
-std::string SpeedDir(const std::string& root, double speed);
-
 /// Prints JSON (pretty) on stdout.
 void PrintJson(const Json& j);
 

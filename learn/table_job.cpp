@@ -1,0 +1,174 @@
+// The table job: per-speed learning, the speed-model fit, the gait table and its plots.
+#include "learn/table_job.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "learn/gait_table.h"
+#include "learn/speed_list.h"
+#include "lib/io.h"
+#include "lib/json.h"
+
+namespace gaitlab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// "[i/n] V m/s: " -- the head of every log line about one speed.
+std::string SpeedHead(size_t i, size_t n, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "[%zu/%zu] %.2f m/s: ", i + 1, n, v);
+  return buf;
+}
+
+// Learns (or resumes) one speed into `dir`; the record and the learned policy from memory.
+TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const PlantParams& plant,
+                            const TrotParams& trot, const TableJobOptions& o, double v, const std::string& dir,
+                            bool resume, LearnedPolicy* learned) {
+  LearnOptions lo = o.learn;
+  lo.speed = v;
+  const Legs legs(*model);
+  // The one call of the learner (constructor, Run, outputs).
+  const TrotLearner learner(model, plant, trot, DefaultTrotPolicy(*model, legs, v), lo);
+  const LearnResult r = learner.Run(dir, resume, o.threads, o.progress);
+  WriteLearnOutputs(dir, r, learner.space(), lo, model->name);
+
+  TableSpeedRecord rec;
+  rec.speed = v;
+  rec.dir = dir;
+  rec.learned_now = true;
+  rec.wall_time = r.curve.back().wall_time;
+  rec.initial_cost = r.curve.front().cost.total;
+  rec.final_cost = r.curve.back().cost.total;
+  rec.cost_reduction = 1 - rec.final_cost / rec.initial_cost;
+  if (lo.validate > 0) rec.validation = ValidationJson(r, lo);
+  learned->speed = v;
+  learned->source = dir + "/policy.json";
+  learned->policy = r.policy;
+  return rec;
+}
+
+// A speed finished in an earlier session: its record from the learn.json that session wrote, its
+// policy from policy.json.
+TableSpeedRecord KeepSpeed(double v, const std::string& dir, LearnedPolicy* learned) {
+  const std::string path = dir + "/learn.json";
+  const Json lj = ReadJsonFile(path);
+  TableSpeedRecord rec;
+  rec.speed = v;
+  rec.dir = dir;
+  rec.wall_time = JsonNumber(lj, "wall_time", path);
+  rec.cost_reduction = JsonNumber(lj, "cost_reduction", path);
+  rec.initial_cost = JsonNumber(JsonField(lj, "initial_cost", path), "total", path + ".initial_cost");
+  rec.final_cost = JsonNumber(JsonField(lj, "final_cost", path), "total", path + ".final_cost");
+  if (lj.contains("validation")) rec.validation = lj.at("validation");
+  const std::string policy = dir + "/policy.json";
+  const Json pj = ReadJsonFile(policy);
+  learned->speed = v;
+  learned->source = policy;
+  learned->policy.FromJsonValue(pj, policy);
+  return rec;
+}
+
+}  // namespace
+
+bool TableJobOptions::IsValid(std::string* why) const {
+  if (speeds.size() < 2) return Fail(why, "speeds: the speed model needs at least 2 speeds");
+  if (speeds.size() > static_cast<size_t>(kMaxSpeeds)) {
+    return Fail(why, "speeds: more than " + std::to_string(kMaxSpeeds) + " speeds");
+  }
+  for (size_t i = 0; i < speeds.size(); ++i) {
+    if (!(speeds[i] >= 0 && speeds[i] <= 3)) return Fail(why, "speeds: every speed must be in [0, 3] m/s");
+    if (i > 0 && !(speeds[i] > speeds[i - 1])) return Fail(why, "speeds must be ascending and distinct");
+  }
+  if (out_dir.empty()) return Fail(why, "out_dir must name a folder");
+  if (threads < 0 || threads > 1024) return Fail(why, "threads must be in [0, 1024]");
+  std::string sub;
+  LearnOptions first = learn;  // learn.speed is set per speed
+  first.speed = speeds.front();
+  if (!first.IsValid(&sub)) return Fail(why, "learn: " + sub);
+  if (!fit.IsValid(&sub)) return Fail(why, "speed model: " + sub);
+  return true;
+}
+
+Json TableJobSummary::ToJson() const {
+  Json log = Json::array();
+  for (const TableSpeedRecord& r : speeds) {
+    Json entry{{"speed", r.speed},
+               {"dir", r.dir},
+               {"wall_time", r.wall_time},
+               {"cost_reduction", r.cost_reduction},
+               {"initial_cost", r.initial_cost},
+               {"final_cost", r.final_cost}};
+    if (!r.validation.is_null()) entry["validation"] = r.validation;
+    log.push_back(entry);
+  }
+  return Json{{"robot", robot},
+              {"speeds", log},
+              {"learning_wall_time", learning_wall_time},
+              {"session_wall_time", session_wall_time},
+              {"fit", fit.ToJson()},
+              {"plots", plots}};
+}
+
+TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const PlantParams& plant,
+                            const TrotParams& trot, const TableJobOptions& o) {
+  RequireValid(o, "invalid table options");
+  auto log = [&o](const std::string& line) {
+    if (o.log) o.log(line);
+  };
+  const std::string pol_dir = o.out_dir + "/policies";
+  MakeDirectories(pol_dir);
+
+  // 1. One learning run per speed (skipped when finished, resumed when checkpointed).
+  const auto t0 = Clock::now();
+  TableJobSummary s;
+  s.robot = model->name;
+  std::vector<LearnedPolicy> policies(o.speeds.size());
+  int learned_now = 0;
+  double learned_time = 0;
+  const size_t n = o.speeds.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double v = o.speeds[i];
+    const std::string dir = SpeedDir(pol_dir, v);
+    const bool finished = FileExists(dir + "/learn.json") && FileExists(dir + "/policy.json");
+    const bool started = FileExists(dir + "/checkpoint.json");
+    if (finished || started)
+      Require(o.resume, dir + " holds earlier work: pass --resume to continue the table, or choose another --out");
+    if (finished) {
+      log(SpeedHead(i, n, v) + "done earlier, kept");
+      s.speeds.push_back(KeepSpeed(v, dir, &policies[i]));
+    } else {
+      std::string eta;
+      if (learned_now > 0) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, ", table ETA %.0f min", learned_time / learned_now * static_cast<int>(n - i) / 60);
+        eta = buf;
+      }
+      log(SpeedHead(i, n, v) + "learning" + eta);
+      const auto s0 = Clock::now();
+      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, dir, started, &policies[i]));
+      learned_time += SecondsSince(s0);
+      ++learned_now;
+    }
+    const TableSpeedRecord& r = s.speeds.back();
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "cost %.3f -> %.3f (%.0f s)", r.initial_cost, r.final_cost, r.wall_time);
+    log(SpeedHead(i, n, v) + buf);
+  }
+
+  // 2. The speed model, the table and its plots.
+  log("fitting the speed model over " + std::to_string(n) + " speeds");
+  const SpeedModel sm = SpeedModel::Fit(policies, o.fit);
+  sm.Save(o.out_dir + "/model.json");
+  WriteGaitTable(sm, o.out_dir + "/gait_table.json", o.out_dir + "/gait_table.csv");
+  s.plots = PlotGaitTable(GaitTableJson(sm), o.out_dir + "/plots");
+  s.fit = sm.Summary();
+  for (const TableSpeedRecord& r : s.speeds) s.learning_wall_time += r.wall_time;
+  s.session_wall_time = SecondsSince(t0);
+  WriteFileAtomic(o.out_dir + "/table.json", s.ToJson().dump(2) + "\n");
+  return s;
+}
+
+}  // namespace gaitlab
