@@ -541,6 +541,17 @@ TEST(GpJson, BrokenModelFilesAreErrorsNamingTheFileAndField) {
   ExpectErrorMentioning([] { GaussianProcess::Load("/nonexistent/gaitlab/model.json"); }, "/nonexistent/gaitlab/model.json");
 }
 
+TEST(GpJson, HugeSizesInAModelFileAreRefusedBeforeAllocating) {
+  const Json good = GaussianProcess::Fit(SmoothPolicy()).ToJson();
+  Json outputs = good;
+  outputs["outputs"] = Json::array();
+  for (size_t d = 0; d <= kGpMaxOutputs; ++d) outputs["outputs"].push_back(good["outputs"][0]);
+  ExpectErrorMentioning([&] { GaussianProcess::FromJson(outputs, "m.json"); }, "model.outputs lists 65537");
+  Json inputs = good;
+  inputs["inputs"] = std::vector<double>(kGpMaxInputs + 1, 1.0);
+  ExpectErrorMentioning([&] { GaussianProcess::FromJson(inputs, "m.json"); }, "model.inputs has 4097 elements");
+}
+
 // ---------------------------------------------------------------------------------------------
 TEST(GpInput, OneTrainingSpeedIsAnError) {
   GpData data;

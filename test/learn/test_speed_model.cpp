@@ -307,6 +307,37 @@ TEST(SpeedModel, SavedAndLoadedModelPredictsIdentically) {
   ExpectErrorNaming([&] { SpeedModel::FromJson(broken, "broken.json"); }, {"broken.json", "kd"}, true);
 }
 
+TEST(SpeedModel, HugeSizesInAModelFileAreRefusedBeforeAllocating) {
+  const Json good = SpeedModel::Fit(SyntheticSet(TrainingSpeeds())).ToJson();
+  Json bases = good;
+  bases["fixed"]["n_bases"] = 100000000;  // once std::bad_alloc after ~35 s
+  ExpectErrorNaming([&] { SpeedModel::FromJson(bases, "model.json"); }, {"model.json", "fixed.n_bases", "256"}, true);
+  Json few = good;
+  few["fixed"]["n_bases"] = 1;
+  ExpectErrorNaming([&] { SpeedModel::FromJson(few, "model.json"); }, {"model.json", "fixed.n_bases"}, true);
+  Json speeds = good;
+  speeds["learned"] = Json::array();
+  for (size_t i = 0; i <= kMaxLearnedSpeeds; ++i) speeds["learned"].push_back(good["learned"][0]);
+  ExpectErrorNaming([&] { SpeedModel::FromJson(speeds, "model.json"); }, {"model.json", "learned", "1000"}, true);
+  Json values = good;
+  values["learned"][1]["values"] = std::vector<double>(1000000, 1.0);
+  ExpectErrorNaming([&] { SpeedModel::FromJson(values, "model.json"); }, {"model.json", "learned[1].values"}, true);
+}
+
+TEST(GaitTable, HugeSizesInATableFileAreRefusedBeforeAllocating) {
+  const Json good = GaitTableJson(SpeedModel::Fit(SyntheticSet(TrainingSpeeds())));
+  Json bases = good;
+  bases["fixed"]["n_bases"] = 100000000;
+  ExpectErrorNaming([&] { PolicyFromTable(bases, 1.0, "t.json"); }, {"t.json", "fixed.n_bases", "256"}, true);
+  Json rows = good;
+  rows["rows"] = Json::array();
+  for (size_t i = 0; i <= kMaxGaitTableRows; ++i) rows["rows"].push_back(nullptr);
+  ExpectErrorNaming([&] { PolicyFromTable(rows, 1.0, "t.json"); }, {"t.json", "rows", "100000"}, true);
+  Json weights = good;
+  weights["rows"][20]["gains"]["kp_kfe"]["mean"] = std::vector<double>(1000000, 1.0);
+  ExpectErrorNaming([&] { PolicyFromTable(weights, 1.0, "t.json"); }, {"t.json", "rows[20].gains.kp_kfe.mean"}, true);
+}
+
 TEST(GaitTable, PolicyFromTableAtAGridSpeedEqualsThePredictionThere) {
   TempDir dir("table");
   const SpeedModel model = SpeedModel::Fit(SyntheticSet(TrainingSpeeds()));

@@ -1,0 +1,182 @@
+// The table job: per-speed learning, resume, the speed-model fit and the files it promises.
+#include "learn/table_job.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "learn/speed_list.h"
+#include "lib/io.h"
+#include "lib/json.h"
+#include "test/expect_error.h"
+#include "test/plant/test_util.h"
+
+namespace gaitlab {
+namespace {
+
+namespace fs = std::filesystem;
+using test_util::Hyq;
+
+// Two speeds with tiny learning settings: a few seconds in all.
+TableJobOptions TinyJob(const std::string& out, std::vector<std::string>* log) {
+  TableJobOptions o;
+  o.speeds = {0.5, 1.0};
+  o.out_dir = out;
+  o.threads = 2;
+  o.progress = false;
+  o.learn.updates = 2;
+  o.learn.rollouts = 4;
+  o.learn.episode = 3;
+  o.learn.validate = 2.5;
+  o.log = [log](const std::string& line) { log->push_back(line); };
+  return o;
+}
+
+class TableJob : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = ::testing::TempDir() + "/gaitlab_table_job_" + std::to_string(::getpid());
+    fs::remove_all(out_);
+    summary_ = new TableJobSummary(RunTableJob(Hyq(), PlantParams{}, TrotParams{}, TinyJob(out_, &log_)));
+  }
+  static void TearDownTestSuite() {
+    delete summary_;
+    fs::remove_all(out_);
+  }
+  static std::string out_;
+  static std::vector<std::string> log_;
+  static TableJobSummary* summary_;
+};
+std::string TableJob::out_;
+std::vector<std::string> TableJob::log_;
+TableJobSummary* TableJob::summary_ = nullptr;
+
+TEST_F(TableJob, WritesEveryFileItPromises) {
+  for (const char* f : {"model.json", "gait_table.json", "gait_table.csv", "table.json", "plots/wcpg.dat",
+                        "plots/kp_kfe_surface.dat", "plots/kp_kfe_learned.dat", "plots/liftoff.dat",
+                        "plots/wcpg_learned.dat"})
+    EXPECT_TRUE(FileExists(out_ + "/" + f)) << f;
+  for (double v : {0.5, 1.0}) {
+    for (const char* f : {"policy.json", "learn.json", "learning_curve.csv", "checkpoint.json"})
+      EXPECT_TRUE(FileExists(SpeedDir(out_ + "/policies", v) + "/" + f)) << v << " " << f;
+  }
+  // The gnuplot script is shipped, not written into the output.
+  EXPECT_FALSE(FileExists(out_ + "/plots/gait_table.gp"));
+  if (summary_->plots == "ok") {
+    EXPECT_TRUE(FileExists(out_ + "/plots/kp_kfe_surface.png"));
+    EXPECT_TRUE(FileExists(out_ + "/plots/wcpg_vs_speed.png"));
+  }
+}
+
+TEST_F(TableJob, ItsRecordAgreesWithWhatTheLearnerWrote) {
+  const Json table = ReadJsonFile(out_ + "/table.json");
+  ASSERT_EQ(summary_->speeds.size(), 2u);
+  EXPECT_EQ(table.at("speeds").size(), 2u);
+  double learning = 0;
+  for (size_t i = 0; i < 2; ++i) {
+    const TableSpeedRecord& r = summary_->speeds[i];
+    EXPECT_TRUE(r.learned_now);
+    const Json learn = ReadJsonFile(r.dir + "/learn.json");
+    const Json meta = ReadJsonFile(r.dir + "/policy.json").at("meta");
+    EXPECT_EQ(r.initial_cost, meta.at("initial_cost").get<double>());
+    EXPECT_EQ(r.final_cost, meta.at("final_cost").get<double>());
+    EXPECT_EQ(r.cost_reduction, 1 - r.final_cost / r.initial_cost);
+    EXPECT_EQ(r.wall_time, learn.at("wall_time").get<double>());
+    EXPECT_EQ(r.validation, learn.at("validation"));
+    EXPECT_EQ(r.validation.at("duration").get<double>(), 2.5);
+    EXPECT_EQ(table.at("speeds")[i].at("final_cost").get<double>(), r.final_cost);
+    learning += r.wall_time;
+  }
+  EXPECT_EQ(summary_->learning_wall_time, learning);
+  EXPECT_GE(summary_->session_wall_time, 0.0);
+  EXPECT_EQ(table.at("robot").get<std::string>(), Hyq()->name);
+}
+
+TEST_F(TableJob, TheModelPredictsTheLearnedPoliciesAtTheLearnedSpeedsWithinTheNoise) {
+  const SpeedModel model = SpeedModel::Load(out_ + "/model.json");
+  ASSERT_EQ(model.speeds(), (std::vector<double>{0.5, 1.0}));
+  const std::vector<LearnedPolicy> policies = LoadLearnedPolicies(out_ + "/policies");
+  ASSERT_EQ(policies.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const double v = model.speeds()[i];
+    ASSERT_EQ(policies[i].speed, v);
+    // The learned values as the policy file holds them: H, L, d, f, V, then the flattened gains.
+    const WcpgParams& w = policies[i].policy.wcpg;
+    std::vector<double> learned = {w.H, w.L, w.d, w.f, w.V};
+    const std::vector<double> gains = policies[i].policy.gains.Flatten();
+    learned.insert(learned.end(), gains.begin(), gains.end());
+    const SpeedPrediction p = model.PredictDetail(v);
+    ASSERT_EQ(p.raw_mean.size(), learned.size());
+    for (size_t k = 0; k < learned.size(); ++k) {
+      const int g = model.GroupOf(static_cast<int>(k));
+      const GaussianProcess& gp = model.group(g);
+      const int d = static_cast<int>(k) - [&] {
+        int begin = 0;
+        while (model.GroupOf(begin) != g) ++begin;
+        return begin;
+      }();
+      // The noise sd of this output in its own units: sqrt(sn2 + floor) x its standardisation scale.
+      const double noise_sd = std::sqrt(gp.hyperparameters(d).noise_variance + gp.options().noise_variance_floor) *
+                              gp.target_scale()[d];
+      EXPECT_LE(std::abs(p.raw_mean[k] - learned[k]), 2 * noise_sd + 1e-12 * std::abs(learned[k]))
+          << model.ParameterNames()[k] << " at " << v << " m/s";
+    }
+  }
+}
+
+TEST_F(TableJob, EarlierWorkWithoutResumeIsAnErrorNamingTheFolder) {
+  std::vector<std::string> log;
+  test_util::ExpectErrorNaming([&] { RunTableJob(Hyq(), PlantParams{}, TrotParams{}, TinyJob(out_, &log)); },
+                               {SpeedDir(out_ + "/policies", 0.5), "--resume"}, true);
+}
+
+TEST_F(TableJob, ResumeKeepsFinishedSpeedsAndLearnsTheRestAsBefore) {
+  const std::string slow = SpeedDir(out_ + "/policies", 0.5), fast = SpeedDir(out_ + "/policies", 1.0);
+  const std::string slow_policy = ReadFile(slow + "/policy.json"), fast_policy = ReadFile(fast + "/policy.json");
+  const std::string model = ReadFile(out_ + "/model.json"), table = ReadFile(out_ + "/gait_table.csv");
+  fs::remove_all(fast);  // as if the job had been stopped before the second speed
+  std::vector<std::string> log;
+  TableJobOptions o = TinyJob(out_, &log);
+  o.resume = true;
+  const TableJobSummary s = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
+  ASSERT_EQ(s.speeds.size(), 2u);
+  EXPECT_FALSE(s.speeds[0].learned_now);
+  EXPECT_TRUE(s.speeds[1].learned_now);
+  EXPECT_NE(std::find(log.begin(), log.end(), "[1/2] 0.50 m/s: done earlier, kept"), log.end());
+  // The kept speed keeps its record; the relearned one is the same run; so the fit is the same.
+  EXPECT_EQ(s.speeds[0].final_cost, summary_->speeds[0].final_cost);
+  EXPECT_EQ(s.speeds[0].validation, summary_->speeds[0].validation);
+  EXPECT_EQ(ReadFile(slow + "/policy.json"), slow_policy);
+  EXPECT_EQ(ReadFile(fast + "/policy.json"), fast_policy);
+  EXPECT_EQ(ReadFile(out_ + "/model.json"), model);
+  EXPECT_EQ(ReadFile(out_ + "/gait_table.csv"), table);
+}
+
+TEST(TableJobOptions, NamesWhatIsWrong) {
+  std::vector<std::string> log;
+  TableJobOptions o = TinyJob("out", &log);
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.speeds = {1.0};
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"speeds", "at least 2"}, true);
+  o = TinyJob("out", &log);
+  o.speeds = {1.0, 0.5};
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"ascending"}, true);
+  o = TinyJob("out", &log);
+  o.learn.rollouts = 0;
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"learn", "rollouts"}, true);
+  o = TinyJob("out", &log);
+  o.fit.grid_step = 0;
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"grid_step"}, true);
+  o = TinyJob("", &log);
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"out_dir"}, true);
+}
+
+}  // namespace
+}  // namespace gaitlab
