@@ -27,15 +27,14 @@
 // Shared or per-output hyperparameters (GpOptions::shared_hyperparameters).  Recommended: shared,
 // one GaussianProcess per parameter group (WCPG, GAIN).  With 6-8 speeds one output offers 6-8
 // numbers for 3 hyperparameters, so its likelihood is flat: per-output length scales scatter and
-// the noise-vs-signal split is arbitrary, which leaves the predictive sd overconfident.  Synthetic
-// check (30 outputs drawn with l = 0.6 m/s, 6 speeds over 0.25-2 m/s, 10 seeds): per-output l
-// spread over 0.33-1.08 m/s (5-95%), shared 0.40-0.53; with 10% noise the +-2 sd band held the
-// true curve 69-76% of the time per output against 80-93% shared; the means were as accurate either
-// way.  Sharing pools the whole group's standardised values into one 3-parameter fit, the
+// the noise-vs-signal split is arbitrary, which leaves the predictive sd overconfident.  On
+// synthetic data sharing gave tighter length scales and better-calibrated +-2 sd bands with equally
+// accurate means (the figures, and how they were measured, are in README.md).
+// Sharing pools the whole group's standardised values into one 3-parameter fit, the
 // per-output amplitude is already removed by the standardisation, and the group needs one Cholesky
 // factorisation.  What sharing gives up: outputs that truly vary faster with speed than the rest
 // are smoothed to the group's length scale, and the noise is taken as the same fraction of every
-// output's spread (with l = 0.4 and 1.2 mixed in one group, per-output means were 5-10% better).
+// output's spread.
 // Split such parameters into their own group rather than fitting every output on its own.
 //
 // Tuning guide (the values below are in standardised target units unless said otherwise):
@@ -66,46 +65,51 @@ constexpr size_t kGpMaxOutputs = 65536;
 /// How a GaussianProcess is fitted.  Priors are log-normal: median and standard deviation of the
 /// logarithm (natural log; 1.0 means "within a factor e ~ 2.7 at one sigma").
 struct GpOptions {
-  bool shared_hyperparameters{true};          ///< one (l, sf2, sn2) for all outputs, LMLs summed; false: one set per output
-  int restarts{4};                             ///< L-BFGS starts after the first (at the prior medians), drawn from the priors
-  int seed{1};                                 ///< seed of the restart draws (fits are deterministic for a given seed)
-  int max_iterations{200};                     ///< L-BFGS iterations per start
-  double function_tolerance{1e-10};            ///< Ceres: stop when the relative change of the objective is below this
-  double gradient_tolerance{1e-9};             ///< Ceres: stop when the max-norm of the gradient (per log unit) is below this
-  double parameter_tolerance{1e-10};           ///< Ceres: stop when the relative step in log hyperparameters is below this
-  double prior_length_scale_fraction{0.5};     ///< prior median of the length scale, as a fraction of the training input span
-  double prior_log_length_scale_sd{1.0};       ///< prior sd of log length scale
-  double prior_signal_variance{1.0};           ///< prior median of the signal variance sf2 (standardised units^2)
-  double prior_log_signal_variance_sd{1.5};    ///< prior sd of log sf2
-  double prior_noise_variance{0.01};           ///< prior median of the noise variance sn2 (standardised units^2)
-  double prior_log_noise_variance_sd{3.0};     ///< prior sd of log sn2
-  double restart_spread{2.0};                  ///< restart draws are clipped to this many prior sds from the median
-  double noise_variance_floor{1e-6};           ///< fixed variance added to K's diagonal (standardised units^2): noise sd >= 1e-3 target sd
-  double gradient_check_step{1e-3};            ///< step of the (fourth-order) central differences of the gradient check, log units
+  // Each field's doc line is its VisitFields string below (also what `--help` lists).
+  bool shared_hyperparameters{true};
+  int restarts{4};
+  int seed{1};
+  int max_iterations{200};
+  double function_tolerance{1e-10};
+  double gradient_tolerance{1e-9};
+  double parameter_tolerance{1e-10};
+  double prior_length_scale_fraction{0.5};
+  double prior_log_length_scale_sd{1.0};
+  double prior_signal_variance{1.0};
+  double prior_log_signal_variance_sd{1.5};
+  double prior_noise_variance{0.01};
+  double prior_log_noise_variance_sd{3.0};
+  double restart_spread{2.0};
+  double noise_variance_floor{1e-6};
+  double gradient_check_step{1e-3};
 
   template <class V>
   void VisitFields(V& v) {
     v("shared_hyperparameters", shared_hyperparameters,
       "one (l, sf2, sn2) for all outputs, LMLs summed; false: one set per output");
     v("restarts", restarts, "L-BFGS starts after the first (at the prior medians), drawn from the priors");
-    v("seed", seed, "seed of the restart draws");
+    v("seed", seed, "seed of the restart draws (fits are deterministic for a given seed)");
     v("max_iterations", max_iterations, "L-BFGS iterations per start");
-    v("function_tolerance", function_tolerance, "Ceres relative objective-change tolerance");
-    v("gradient_tolerance", gradient_tolerance, "Ceres gradient max-norm tolerance (per log unit)");
-    v("parameter_tolerance", parameter_tolerance, "Ceres relative step tolerance (log hyperparameters)");
+    v("function_tolerance", function_tolerance,
+      "Ceres: stop when the relative change of the objective is below this");
+    v("gradient_tolerance", gradient_tolerance,
+      "Ceres: stop when the max-norm of the gradient (per log unit) is below this");
+    v("parameter_tolerance", parameter_tolerance,
+      "Ceres: stop when the relative step in log hyperparameters is below this");
     v("prior_length_scale_fraction", prior_length_scale_fraction,
       "prior median of the length scale, fraction of the training input span");
     v("prior_log_length_scale_sd", prior_log_length_scale_sd, "prior sd of log length scale");
     v("prior_signal_variance", prior_signal_variance,
-      "prior median of the signal variance (standardised units^2)");
+      "prior median of the signal variance sf2 (standardised units^2)");
     v("prior_log_signal_variance_sd", prior_log_signal_variance_sd, "prior sd of log signal variance");
     v("prior_noise_variance", prior_noise_variance,
-      "prior median of the noise variance (standardised units^2)");
+      "prior median of the noise variance sn2 (standardised units^2)");
     v("prior_log_noise_variance_sd", prior_log_noise_variance_sd, "prior sd of log noise variance");
     v("restart_spread", restart_spread, "restart draws clipped to this many prior sds from the median");
     v("noise_variance_floor", noise_variance_floor,
-      "fixed variance added to the kernel diagonal (standardised units^2)");
-    v("gradient_check_step", gradient_check_step, "central-difference step of the gradient check (log units)");
+      "fixed variance added to the kernel diagonal (standardised units^2): noise sd >= sqrt(floor) target sd");
+    v("gradient_check_step", gradient_check_step,
+      "step of the (fourth-order) central differences of the gradient check (log units)");
   }
 
   /// False, with the offending field named in `why`, if an option is out of range.

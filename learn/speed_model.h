@@ -104,14 +104,15 @@ struct SpeedModelOptions {
   GpOptions kp_gp;     ///< GP fit of the 3N stiffness weights
   GpOptions kd_gp;     ///< GP fit of the 3N damping weights
   GpOptions trunk_gp;  ///< GP fit of the four trunk gains
-  double grid_min{0.0};           ///< m/s, first speed of the gait table
-  double grid_max{2.1};           ///< m/s, last speed of the gait table (included if on the step)
-  double grid_step{0.05};         ///< m/s, spacing of the gait table
-  int phase_samples{64};          ///< phases per gain profile in the table, uniform over [0, 2π)
-  double min_duty{0.05};          ///< predictions of d are clamped to [min_duty, max_duty]
-  double max_duty{0.95};          ///< (WcpgParams requires d in (0, 1))
-  double min_step_height{0.005};  ///< m, predictions of H are clamped to >= this (H must be > 0)
-  double min_frequency{0.1};      ///< Hz, predictions of f are clamped to >= this (f must be > 0)
+  // The fields below are documented once, by their VisitFields strings (also what --help lists).
+  double grid_min{0.0};
+  double grid_max{2.1};
+  double grid_step{0.05};
+  int phase_samples{64};
+  double min_duty{0.05};
+  double max_duty{0.95};
+  double min_step_height{0.005};
+  double min_frequency{0.1};
 
   /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
   static GpOptions PerParameter() {
@@ -125,13 +126,13 @@ struct SpeedModelOptions {
   template <class V>
   void VisitFields(V& v) {
     v("grid_min", grid_min, "m/s, first speed of the gait table");
-    v("grid_max", grid_max, "m/s, last speed of the gait table");
+    v("grid_max", grid_max, "m/s, last speed of the gait table (included if on the step)");
     v("grid_step", grid_step, "m/s, spacing of the gait table");
-    v("phase_samples", phase_samples, "phases per gain profile in the table, over [0, 2pi)");
-    v("min_duty", min_duty, "lower clamp of predicted duty factors");
+    v("phase_samples", phase_samples, "phases per gain profile in the table, uniform over [0, 2pi)");
+    v("min_duty", min_duty, "lower clamp of predicted duty factors (WcpgParams requires d in (0, 1))");
     v("max_duty", max_duty, "upper clamp of predicted duty factors");
-    v("min_step_height", min_step_height, "m, lower clamp of predicted step heights");
-    v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies");
+    v("min_step_height", min_step_height, "m, lower clamp of predicted step heights (H must be > 0)");
+    v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies (f must be > 0)");
   }
   /// False, naming the field (and the group for GP options), if an option is out of range.
   bool IsValid(std::string* why) const;
