@@ -1,15 +1,12 @@
 // gaitlab fit: the speed model over policies learned at several speeds, its gait table and plots.
-#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
-#include "learn/gait_table.h"
+#include "learn/fit_job.h"
 #include "learn/speed_model.h"
 
 namespace gaitlab::cli {
@@ -40,41 +37,26 @@ void RegisterFit(CLI::App& root) {
     set.ApplySets(args->sets);
     RequireValid(options, "invalid speed-model options");
 
-    const std::vector<LearnedPolicy> policies = LoadLearnedPolicies(args->policies);
-    const SpeedModel model = SpeedModel::Fit(policies, options);
-    model.Save(args->out);
-    WriteGaitTable(model, args->table_json, args->table_csv);
-    std::string plots_note;
-    if (!args->plots.empty()) {
-      plots_note = PlotGaitTable(GaitTableJson(model), args->plots);
-    }
-    const SpeedModelSummary summary = model.Summary();
-    // Where on the grid the model's mean had to be clamped to a valid value, per parameter.
-    std::map<std::string, std::vector<double>> clamped;
-    for (double v : GaitTableSpeeds(options)) {
-      for (const std::string& name : model.PredictDetail(v).clamped) clamped[name].push_back(v);
-    }
-    if (args->json) {
-      Json j = summary.ToJson();
-      j["model"] = args->out;
-      j["sources"] = model.sources();
-      if (!args->table_json.empty()) j["table_json"] = args->table_json;
-      if (!args->table_csv.empty()) j["table_csv"] = args->table_csv;
-      if (!args->plots.empty()) j["plots"] = Json{{"dir", args->plots}, {"status", plots_note}};
-      j["clamped"] = clamped;  // parameter -> grid speeds (m/s) where its mean was clamped
-      return PrintJson(j);
-    }
-    std::printf("%s", summary.Report().c_str());
-    std::printf("\nclamped to valid values on the grid: %s\n", clamped.empty() ? "none" : "");
-    for (const auto& [name, speeds] : clamped) {
-      const bool outside = std::all_of(speeds.begin(), speeds.end(), [&](double v) { return model.Extrapolates(v); });
+    FitJobOptions job;
+    job.policies = args->policies;
+    job.model_out = args->out;
+    job.table_json = args->table_json;
+    job.table_csv = args->table_csv;
+    job.plots = args->plots;
+    job.fit = options;
+    const FitJobSummary summary = RunFitJob(job);
+    if (args->json) return PrintJson(summary.ToJson(job));
+    std::printf("%s", summary.fit.Report().c_str());
+    std::printf("\nclamped to valid values on the grid: %s\n", summary.clamped.empty() ? "none" : "");
+    for (const auto& [name, speeds] : summary.clamped) {
       std::printf("  %-14s at %zu speeds, %.3g to %.3g m/s%s\n", name.c_str(), speeds.size(), speeds.front(),
-                  speeds.back(), outside ? " (all extrapolated)" : " (some inside the learned range)");
+                  speeds.back(),
+                  summary.clamped_only_extrapolated.at(name) ? " (all extrapolated)" : " (some inside the learned range)");
     }
     std::printf("\nmodel: %s\n", args->out.c_str());
     if (!args->table_json.empty()) std::printf("gait table: %s\n", args->table_json.c_str());
     if (!args->table_csv.empty()) std::printf("gait table CSV: %s\n", args->table_csv.c_str());
-    if (!args->plots.empty()) std::printf("plots: %s (%s)\n", args->plots.c_str(), plots_note.c_str());
+    if (!args->plots.empty()) std::printf("plots: %s (%s)\n", args->plots.c_str(), summary.plots.c_str());
   });
 }
 

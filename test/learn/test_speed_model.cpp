@@ -2,6 +2,7 @@
 // smooth functions of speed (no robot needed), functions drawn from a GP with a known length scale,
 // the noise-free interpolation limit, bad inputs naming the culprit, round trips through model.json
 // and the gait table, and the profile sd against a Monte Carlo of weight draws.
+#include "learn/fit_job.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
 
@@ -322,6 +323,38 @@ TEST(SpeedModel, HugeSizesInAModelFileAreRefusedBeforeAllocating) {
   Json values = good;
   values["learned"][1]["values"] = std::vector<double>(1000000, 1.0);
   ExpectErrorNaming([&] { SpeedModel::FromJson(values, "model.json"); }, {"model.json", "learned[1].values"}, true);
+}
+
+TEST(FitJob, WritesTheModelAndTableOfTheFolderAndNamesTheClampedSpeeds) {
+  TempDir dir("fit_job");
+  for (double v : TrainingSpeeds()) WritePolicy(dir / ("pol/v" + std::to_string(v) + "/policy.json"), v, SyntheticPolicy(v));
+  FitJobOptions o;
+  o.policies = dir / "pol";
+  o.model_out = dir / "model.json";
+  o.table_csv = dir / "table.csv";
+  const FitJobSummary s = RunFitJob(o);
+  // The same model as a fit in memory of the same policies.
+  const SpeedModel direct = SpeedModel::Fit(LoadLearnedPolicies(o.policies), o.fit);
+  const SpeedModel saved = SpeedModel::Load(o.model_out);
+  EXPECT_EQ(saved.ToJson(), direct.ToJson());
+  EXPECT_EQ(ReadFile(o.table_csv), GaitTableCsv(direct));
+  EXPECT_FALSE(FileExists(dir / "table.json"));  // not asked for
+  EXPECT_EQ(s.sources, direct.sources());
+  EXPECT_TRUE(s.plots.empty());
+  // Clamped speeds: exactly the grid speeds whose prediction names the parameter.
+  for (double v : GaitTableSpeeds(o.fit)) {
+    for (const std::string& name : direct.PredictDetail(v).clamped) {
+      ASSERT_TRUE(s.clamped.count(name)) << name;
+      EXPECT_NE(std::find(s.clamped.at(name).begin(), s.clamped.at(name).end(), v), s.clamped.at(name).end());
+    }
+  }
+  const Json j = s.ToJson(o);
+  EXPECT_EQ(j.at("model").get<std::string>(), o.model_out);
+  EXPECT_EQ(j.at("table_csv").get<std::string>(), o.table_csv);
+  EXPECT_FALSE(j.contains("table_json"));
+  FitJobOptions bad = o;
+  bad.policies.clear();
+  ExpectErrorNaming([&] { RunFitJob(bad); }, {"policies"}, true);
 }
 
 TEST(GaitTable, HugeSizesInATableFileAreRefusedBeforeAllocating) {
