@@ -13,14 +13,12 @@
 // sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
 // speeds and many outputs); the WCPG group fits each of its five parameters its own:
 //   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  Per-parameter hyperparameters
-//             (SpeedModelOptions::wcpg_gp.shared_hyperparameters = false by default), chosen on
-//             leave-one-speed-out error: on the shipped HyQ policies (8 speeds, data/gait_table)
-//             the five differ in how cleanly they follow the speed -- V and L almost linearly, f
-//             and d with the learner's scatter on top -- and one shared noise level smoothed V
-//             and L as much as f.  Per parameter, the LOO RMSE / range fell for all five: H 15.7
-//             -> 13.6%, L 13.3 -> 10.2%, d 15.8 -> 14.3%, f 21.5 -> 16.4%, V 7.3 -> 2.0%, and the
-//             mean z^2 moved towards 1 (V 0.16 -> 0.93, f 2.2 -> 1.1).  Five outputs of very
-//             different character gain nothing from pooling; 24 weights of one profile do.
+//             (SpeedModelOptions::wcpg_gp.shared_hyperparameters = false by default): the five
+//             follow the speed with very different scatter (V and L almost linearly, f and d with
+//             the learner's noise on top), so one shared noise level would smooth V and L as much
+//             as f.  Five outputs of very different character gain nothing from pooling; 24
+//             weights of one profile do.  Choose per group on leave-one-speed-out error (the fit
+//             summary); the figures measured on the shipped HyQ policies are in README.md.
 //   * "kp"    the 3N stiffness weights: N neighbouring samples over phase of three joint
 //             stiffness profiles.  Neighbouring weights describe one smooth profile, so they
 //             change with speed together; they share units (Nm/rad) and the learner's exploration.
@@ -69,6 +67,11 @@
 
 namespace gaitlab {
 
+/// Most Von Mises bases per gain a model or gait table file may declare, and most learned speeds
+/// a model file may list: larger values are refused before anything is allocated for them.
+constexpr int kMaxSpeedModelBases = 256;
+constexpr size_t kMaxLearnedSpeeds = 1000;
+
 /// A policy learned for one speed.
 struct LearnedPolicy {
   double speed{0.0};   ///< m/s, the commanded speed it was learned for (>= 0, finite)
@@ -101,14 +104,15 @@ struct SpeedModelOptions {
   GpOptions kp_gp;     ///< GP fit of the 3N stiffness weights
   GpOptions kd_gp;     ///< GP fit of the 3N damping weights
   GpOptions trunk_gp;  ///< GP fit of the four trunk gains
-  double grid_min{0.0};           ///< m/s, first speed of the gait table
-  double grid_max{2.1};           ///< m/s, last speed of the gait table (included if on the step)
-  double grid_step{0.05};         ///< m/s, spacing of the gait table
-  int phase_samples{64};          ///< phases per gain profile in the table, uniform over [0, 2π)
-  double min_duty{0.05};          ///< predictions of d are clamped to [min_duty, max_duty]
-  double max_duty{0.95};          ///< (WcpgParams requires d in (0, 1))
-  double min_step_height{0.005};  ///< m, predictions of H are clamped to >= this (H must be > 0)
-  double min_frequency{0.1};      ///< Hz, predictions of f are clamped to >= this (f must be > 0)
+  // The fields below are documented once, by their VisitFields strings (also what --help lists).
+  double grid_min{0.0};
+  double grid_max{2.1};
+  double grid_step{0.05};
+  int phase_samples{64};
+  double min_duty{0.05};
+  double max_duty{0.95};
+  double min_step_height{0.005};
+  double min_frequency{0.1};
 
   /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
   static GpOptions PerParameter() {
@@ -122,13 +126,13 @@ struct SpeedModelOptions {
   template <class V>
   void VisitFields(V& v) {
     v("grid_min", grid_min, "m/s, first speed of the gait table");
-    v("grid_max", grid_max, "m/s, last speed of the gait table");
+    v("grid_max", grid_max, "m/s, last speed of the gait table (included if on the step)");
     v("grid_step", grid_step, "m/s, spacing of the gait table");
-    v("phase_samples", phase_samples, "phases per gain profile in the table, over [0, 2pi)");
-    v("min_duty", min_duty, "lower clamp of predicted duty factors");
+    v("phase_samples", phase_samples, "phases per gain profile in the table, uniform over [0, 2pi)");
+    v("min_duty", min_duty, "lower clamp of predicted duty factors (WcpgParams requires d in (0, 1))");
     v("max_duty", max_duty, "upper clamp of predicted duty factors");
-    v("min_step_height", min_step_height, "m, lower clamp of predicted step heights");
-    v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies");
+    v("min_step_height", min_step_height, "m, lower clamp of predicted step heights (H must be > 0)");
+    v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies (f must be > 0)");
   }
   /// False, naming the field (and the group for GP options), if an option is out of range.
   bool IsValid(std::string* why) const;

@@ -2,6 +2,7 @@
 // smooth functions of speed (no robot needed), functions drawn from a GP with a known length scale,
 // the noise-free interpolation limit, bad inputs naming the culprit, round trips through model.json
 // and the gait table, and the profile sd against a Monte Carlo of weight draws.
+#include "learn/fit_job.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
 
@@ -305,6 +306,69 @@ TEST(SpeedModel, SavedAndLoadedModelPredictsIdentically) {
   Json broken = model.ToJson();
   broken["groups"].erase("kd");
   ExpectErrorNaming([&] { SpeedModel::FromJson(broken, "broken.json"); }, {"broken.json", "kd"}, true);
+}
+
+TEST(SpeedModel, HugeSizesInAModelFileAreRefusedBeforeAllocating) {
+  const Json good = SpeedModel::Fit(SyntheticSet(TrainingSpeeds())).ToJson();
+  Json bases = good;
+  bases["fixed"]["n_bases"] = 100000000;  // once std::bad_alloc after ~35 s
+  ExpectErrorNaming([&] { SpeedModel::FromJson(bases, "model.json"); }, {"model.json", "fixed.n_bases", "256"}, true);
+  Json few = good;
+  few["fixed"]["n_bases"] = 1;
+  ExpectErrorNaming([&] { SpeedModel::FromJson(few, "model.json"); }, {"model.json", "fixed.n_bases"}, true);
+  Json speeds = good;
+  speeds["learned"] = Json::array();
+  for (size_t i = 0; i <= kMaxLearnedSpeeds; ++i) speeds["learned"].push_back(good["learned"][0]);
+  ExpectErrorNaming([&] { SpeedModel::FromJson(speeds, "model.json"); }, {"model.json", "learned", "1000"}, true);
+  Json values = good;
+  values["learned"][1]["values"] = std::vector<double>(1000000, 1.0);
+  ExpectErrorNaming([&] { SpeedModel::FromJson(values, "model.json"); }, {"model.json", "learned[1].values"}, true);
+}
+
+TEST(FitJob, WritesTheModelAndTableOfTheFolderAndNamesTheClampedSpeeds) {
+  TempDir dir("fit_job");
+  for (double v : TrainingSpeeds()) WritePolicy(dir / ("pol/v" + std::to_string(v) + "/policy.json"), v, SyntheticPolicy(v));
+  FitJobOptions o;
+  o.policies = dir / "pol";
+  o.model_out = dir / "model.json";
+  o.table_csv = dir / "table.csv";
+  const FitJobSummary s = RunFitJob(o);
+  // The same model as a fit in memory of the same policies.
+  const SpeedModel direct = SpeedModel::Fit(LoadLearnedPolicies(o.policies), o.fit);
+  const SpeedModel saved = SpeedModel::Load(o.model_out);
+  EXPECT_EQ(saved.ToJson(), direct.ToJson());
+  EXPECT_EQ(ReadFile(o.table_csv), GaitTableCsv(direct));
+  EXPECT_FALSE(FileExists(dir / "table.json"));  // not asked for
+  EXPECT_EQ(s.sources, direct.sources());
+  EXPECT_TRUE(s.plots.empty());
+  // Clamped speeds: exactly the grid speeds whose prediction names the parameter.
+  for (double v : GaitTableSpeeds(o.fit)) {
+    for (const std::string& name : direct.PredictDetail(v).clamped) {
+      ASSERT_TRUE(s.clamped.count(name)) << name;
+      EXPECT_NE(std::find(s.clamped.at(name).begin(), s.clamped.at(name).end(), v), s.clamped.at(name).end());
+    }
+  }
+  const Json j = s.ToJson(o);
+  EXPECT_EQ(j.at("model").get<std::string>(), o.model_out);
+  EXPECT_EQ(j.at("table_csv").get<std::string>(), o.table_csv);
+  EXPECT_FALSE(j.contains("table_json"));
+  FitJobOptions bad = o;
+  bad.policies.clear();
+  ExpectErrorNaming([&] { RunFitJob(bad); }, {"policies"}, true);
+}
+
+TEST(GaitTable, HugeSizesInATableFileAreRefusedBeforeAllocating) {
+  const Json good = GaitTableJson(SpeedModel::Fit(SyntheticSet(TrainingSpeeds())));
+  Json bases = good;
+  bases["fixed"]["n_bases"] = 100000000;
+  ExpectErrorNaming([&] { PolicyFromTable(bases, 1.0, "t.json"); }, {"t.json", "fixed.n_bases", "256"}, true);
+  Json rows = good;
+  rows["rows"] = Json::array();
+  for (size_t i = 0; i <= kMaxGaitTableRows; ++i) rows["rows"].push_back(nullptr);
+  ExpectErrorNaming([&] { PolicyFromTable(rows, 1.0, "t.json"); }, {"t.json", "rows", "100000"}, true);
+  Json weights = good;
+  weights["rows"][20]["gains"]["kp_kfe"]["mean"] = std::vector<double>(1000000, 1.0);
+  ExpectErrorNaming([&] { PolicyFromTable(weights, 1.0, "t.json"); }, {"t.json", "rows[20].gains.kp_kfe.mean"}, true);
 }
 
 TEST(GaitTable, PolicyFromTableAtAGridSpeedEqualsThePredictionThere) {
