@@ -27,6 +27,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GAITLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GAITLAB_FUZZ "Build the libFuzzer harnesses of test/fuzz (clang; see scripts/fuzz.sh)" OFF)
 
 # Third-party packages (all from Debian; see scripts/setup.sh).
 find_package(Simbody REQUIRED)
@@ -80,4 +81,9 @@ if(GAITLAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(test)
+endif()
+
+if(GAITLAB_FUZZ)
+  enable_testing()
+  add_subdirectory(test/fuzz)
 endif()

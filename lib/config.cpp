@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "lib/io.h"
+
 namespace gaitlab {
 namespace config_detail {
 
@@ -16,8 +18,8 @@ double ParseDouble(const std::string& text, const std::string& where) {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(begin, &end);
-  Require(end != begin && *end == '\0' && errno == 0,
-          "parameter " + where + ": '" + text + "' is not a number");
+  Require(end != begin && *end == '\0', [&] { return "parameter " + where + ": '" + text + "' is not a number"; });
+  Require(errno == 0, [&] { return "parameter " + where + ": '" + text + "' is out of the double range"; });
   CheckFinite(v, where);
   return v;
 }
@@ -27,8 +29,8 @@ long ParseInt(const std::string& text, const std::string& where) {
   char* end = nullptr;
   errno = 0;
   const long v = std::strtol(begin, &end, 10);
-  Require(end != begin && *end == '\0' && errno == 0,
-          "parameter " + where + ": '" + text + "' is not an integer");
+  Require(end != begin && *end == '\0', [&] { return "parameter " + where + ": '" + text + "' is not an integer"; });
+  Require(errno == 0, [&] { return "parameter " + where + ": '" + text + "' is out of the integer range"; });
   return v;
 }
 
@@ -40,6 +42,8 @@ bool ParseBool(const std::string& text, const std::string& where) {
 
 std::vector<double> ParseDoubleList(const std::string& text, const std::string& where) {
   std::vector<double> out;
+  Require(text.empty() || text.back() != ',',
+          [&] { return "parameter " + where + ": '" + text + "' ends with a comma"; });
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) out.push_back(ParseDouble(item, where));
@@ -51,7 +55,20 @@ void CheckFinite(double value, const std::string& where) {
 }
 
 namespace {
-Json YamlToJson(const YAML::Node& n, const std::string& path) {
+// What a YAML -> JSON conversion may still spend: nodes (aliases counted at every use) and depth.
+struct YamlBudget {
+  long nodes_left = kMaxYamlNodes;
+  int depth = 0;
+};
+
+Json YamlToJson(const YAML::Node& n, const std::string& path, YamlBudget* budget) {
+  Require(--budget->nodes_left >= 0, [&] {
+    return "config file '" + path + "' expands to more than " + std::to_string(kMaxYamlNodes) +
+           " YAML nodes (an alias bomb?)";
+  });
+  Require(budget->depth < kMaxConfigDepth, [&] {
+    return "config file '" + path + "' nests deeper than " + std::to_string(kMaxConfigDepth) + " levels";
+  });
   switch (n.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:
@@ -62,20 +79,25 @@ Json YamlToJson(const YAML::Node& n, const std::string& path) {
       if (s == "true" || s == "True") return true;
       if (s == "false" || s == "False") return false;
       char* end = nullptr;
+      errno = 0;
       const long iv = std::strtol(s.c_str(), &end, 10);
-      if (!s.empty() && *end == '\0') return iv;
+      if (!s.empty() && *end == '\0' && errno == 0) return iv;  // else too long for an integer
       const double dv = std::strtod(s.c_str(), &end);
       if (!s.empty() && *end == '\0') return dv;
       return s;
     }
     case YAML::NodeType::Sequence: {
       Json a = Json::array();
-      for (const auto& x : n) a.push_back(YamlToJson(x, path));
+      ++budget->depth;
+      for (const auto& x : n) a.push_back(YamlToJson(x, path, budget));
+      --budget->depth;
       return a;
     }
     case YAML::NodeType::Map: {
       Json o = Json::object();
-      for (const auto& kv : n) o[kv.first.as<std::string>()] = YamlToJson(kv.second, path);
+      ++budget->depth;
+      for (const auto& kv : n) o[kv.first.as<std::string>()] = YamlToJson(kv.second, path, budget);
+      --budget->depth;
       return o;
     }
   }
@@ -89,21 +111,30 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }  // namespace config_detail
 
 Json ReadConfigFile(const std::string& path) {
-  std::ifstream in(path);
-  Require(in.good(), "cannot open config file '" + path + "'");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  if (config_detail::EndsWith(path, ".yaml") || config_detail::EndsWith(path, ".yml")) {
+  const bool yaml = config_detail::EndsWith(path, ".yaml") || config_detail::EndsWith(path, ".yml");
+  return ParseConfigText(ReadFile(path, "config file"), path, yaml);
+}
+
+Json ParseConfigText(const std::string& text, const std::string& source, bool yaml) {
+  if (yaml) {
     try {
-      return config_detail::YamlToJson(YAML::Load(buf.str()), path);
+      config_detail::YamlBudget budget;
+      return config_detail::YamlToJson(YAML::Load(text), source, &budget);
     } catch (const YAML::Exception& e) {
-      throw Error("config file '" + path + "': " + e.what());
+      throw Error("config file '" + source + "': " + e.what());
     }
   }
   try {
-    return Json::parse(buf.str());
+    // Depth bounded as for YAML; nlohmann's parser itself is not recursive.
+    const Json::parser_callback_t depth_check = [&](int depth, Json::parse_event_t, Json&) {
+      Require(depth <= kMaxConfigDepth, [&] {
+        return "config file '" + source + "' nests deeper than " + std::to_string(kMaxConfigDepth) + " levels";
+      });
+      return true;
+    };
+    return Json::parse(text, depth_check);
   } catch (const nlohmann::json::exception& e) {
-    throw Error("config file '" + path + "': " + e.what());
+    throw Error("config file '" + source + "': " + e.what());
   }
 }
 
@@ -118,16 +149,7 @@ void ConfigSet::Load(const Json& j, const std::string& source) {
   }
 }
 
-void ConfigSet::ApplySet(const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  const auto dot = assignment.find('.');
-  Require(eq != std::string::npos && dot != std::string::npos && dot < eq,
-          "--set expects group.field=value, got '" + assignment + "'");
-  const std::string group = assignment.substr(0, dot);
-  auto e = entries_.find(group);
-  Require(e != entries_.end(), "--set: unknown parameter group '" + group + "'");
-  e->second.override_field(assignment.substr(dot + 1, eq - dot - 1), assignment.substr(eq + 1));
-}
+void ConfigSet::ApplySet(const std::string& assignment) { ApplySets({assignment}); }
 
 void ConfigSet::ApplySets(const std::vector<std::string>& assignments) {
   std::map<std::string, std::function<void()>> restore;

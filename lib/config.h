@@ -192,8 +192,18 @@ std::vector<std::string> DescribeFields(const std::string& group, const Params& 
   return lines;
 }
 
-/// Reads a JSON (.json) or YAML (.yaml/.yml) file into JSON. Errors name the file.
+/// Most nodes a YAML config may expand to (aliases counted at every use): a real config has a
+/// few hundred; the bound stops an alias bomb (a few hundred bytes that expand to billions of
+/// nodes) with an error instead of exhausting memory.
+constexpr long kMaxYamlNodes = 100000;
+/// Deepest nesting of maps and sequences a config may have (real ones: 2-3 levels).
+constexpr int kMaxConfigDepth = 64;
+
+/// Reads a JSON (.json) or YAML (.yaml/.yml) file (at most kMaxInputBytes) into JSON. Errors
+/// name the file.
 Json ReadConfigFile(const std::string& path);
+/// Same, from text (`source` names it in errors; `yaml` picks the syntax).
+Json ParseConfigText(const std::string& text, const std::string& source, bool yaml);
 
 /// A set of named parameter groups, bound to structs owned by the caller.
 class ConfigSet {
@@ -203,9 +213,6 @@ class ConfigSet {
     Entry e;
     e.from_json = [group, p](const Json& j) { FromJson(j, group, p); };
     e.to_json = [p]() { return gaitlab::ToJson(*p); };
-    e.override_field = [group, p](const std::string& f, const std::string& t) {
-      ApplyOverride(group, f, t, p);
-    };
     e.override_unchecked = [group, p](const std::string& f, const std::string& t) {
       ApplyOverrideUnchecked(group, f, t, p);
     };
@@ -222,7 +229,7 @@ class ConfigSet {
   void LoadFile(const std::string& path);
   /// Loads an already-parsed object of groups.
   void Load(const Json& j, const std::string& source);
-  /// Applies "group.field=value" and validates the group.
+  /// Applies "group.field=value" and validates the group (ApplySets of one assignment).
   void ApplySet(const std::string& assignment);
   /// Applies several assignments, then validates each group they touched (so that fields that
   /// constrain each other can be set together); on error no group is changed.
@@ -234,7 +241,7 @@ class ConfigSet {
   struct Entry {
     std::function<void(const Json&)> from_json;
     std::function<Json()> to_json;
-    std::function<void(const std::string&, const std::string&)> override_field, override_unchecked;
+    std::function<void(const std::string&, const std::string&)> override_unchecked;
     std::function<void()> validate;
     std::function<std::function<void()>()> snapshot;  ///< returns a function restoring the group
     std::function<std::vector<std::string>()> describe;

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace gaitlab {
 
@@ -19,6 +20,15 @@ class Error : public std::runtime_error {
 /// Throws Error(message) unless `condition` holds.
 inline void Require(bool condition, const std::string& message) {
   if (!condition) throw Error(message);
+}
+
+/// Throws Error(make_message()) unless `condition` holds: the message is built only on failure.
+/// Use it where the check runs per link, per element or per tick, so that a valid input never
+/// pays for string building: `Require(ok, [&] { return "link '" + name + "' ..."; });`.
+template <class MakeMessage,
+          class = std::enable_if_t<std::is_invocable_r_v<std::string, MakeMessage&>>>
+void Require(bool condition, MakeMessage&& make_message) {
+  if (!condition) throw Error(make_message());
 }
 
 /// For IsValid(std::string* why) implementations: stores `message` in *why (when given) and

@@ -3,13 +3,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "lib/error.h"
 
@@ -42,12 +42,26 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   }
 }
 
-std::string ReadFile(const std::string& path) {
+std::string ReadFile(const std::string& path, const std::string& kind, std::size_t max_bytes) {
+  const std::string what = (kind.empty() ? "" : kind + " ") + "'" + path + "'";
+  std::error_code ec;
+  Require(!std::filesystem::is_directory(path, ec), [&] { return "cannot read " + what + ": it is a directory"; });
   std::ifstream in(path, std::ios::binary);
-  Require(in.good(), "cannot open '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  Require(in.good(), [&] { return "cannot open " + what; });
+  std::string out;
+  char buf[1 << 16];
+  while (out.size() <= max_bytes) {
+    const std::size_t want = std::min(sizeof buf, max_bytes + 1 - out.size());
+    in.read(buf, static_cast<std::streamsize>(want));
+    out.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (!in) break;
+  }
+  Require(!in.bad(), [&] { return "cannot read " + what; });
+  Require(out.size() <= max_bytes, [&] {
+    return what + " is larger than the limit of " + std::to_string(max_bytes) +
+           " bytes; is it the right file?";
+  });
+  return out;
 }
 
 void MakeDirectories(const std::string& path) {

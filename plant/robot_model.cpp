@@ -1,5 +1,7 @@
 #include "plant/robot_model.h"
 
+#include "lib/io.h"
+
 #include <console_bridge/console.h>
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
@@ -7,7 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <set>
@@ -78,10 +80,111 @@ struct XmlJoint {
   std::string name, type, parent, child;
 };
 
-// First pass with a plain XML parser: syntax errors with line numbers, duplicate names,
-// unknown joint types, loops, and the order of joints in the file.
+// A cheap linear pass before any XML parser sees the text. TinyXML and urdfdom parse
+// recursively, so 50,000 nested elements overflow the stack: the nesting depth is capped here.
+// A DOCTYPE (DTD) is refused, as neither parser supports it. Anything else malformed is left to
+// the parser, which reports it with its line.
+void PreScanXml(const std::string& xml, const std::string& src) {
+  Require(xml.size() <= kMaxInputBytes, [&] {
+    return src + ": larger than the limit of " + std::to_string(kMaxInputBytes) + " bytes";
+  });
+  const size_t n = xml.size();
+  size_t i = 0;
+  int depth = 0;
+  auto line_at = [&](size_t pos) { return 1 + std::count(xml.begin(), xml.begin() + pos, '\n'); };
+  auto skip_past = [&](const char* end) {
+    const size_t e = xml.find(end, i);
+    i = e == std::string::npos ? n : e + std::strlen(end);
+  };
+  while (i < n) {
+    i = xml.find('<', i);
+    if (i == std::string::npos) break;
+    if (xml.compare(i, 4, "<!--") == 0) {
+      skip_past("-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      skip_past("]]>");
+    } else if (xml.compare(i, 2, "<?") == 0) {
+      skip_past("?>");
+    } else if (xml.compare(i, 2, "<!") == 0) {
+      throw Error(src + ": line " + std::to_string(line_at(i)) +
+                  ": a DOCTYPE or DTD declaration is not supported in a URDF; remove it");
+    } else if (xml.compare(i, 2, "</") == 0) {
+      --depth;
+      skip_past(">");
+    } else {  // a start tag: find its '>' outside quoted attribute values
+      const size_t start = i;
+      char quote = 0;
+      for (++i; i < n; ++i) {
+        const char c = xml[i];
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '>') {
+          break;
+        }
+      }
+      if (i >= n) break;  // unterminated: the parser reports it
+      if (xml[i - 1] != '/' && ++depth > kMaxUrdfDepth)
+        throw Error(src + ": line " + std::to_string(line_at(start)) + ": XML elements nest deeper than " +
+                    std::to_string(kMaxUrdfDepth) + " levels");
+      ++i;
+    }
+  }
+}
+
+// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or code points > U+10FFFF).
+bool IsUtf8(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int len = 0;
+    unsigned cp = 0;
+    if (c < 0x80) { ++i; continue; }
+    if ((c & 0xE0) == 0xC0) { len = 2; cp = c & 0x1F; }
+    else if ((c & 0xF0) == 0xE0) { len = 3; cp = c & 0x0F; }
+    else if ((c & 0xF8) == 0xF0) { len = 4; cp = c & 0x07; }
+    else return false;
+    if (i + len > s.size()) return false;
+    for (int k = 1; k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    static const unsigned kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += len;
+  }
+  return true;
+}
+
+// Checks a robot, link or joint name: at most kMaxUrdfNameLength bytes of UTF-8.
+void CheckName(const std::string& name, const char* what, const TiXmlElement& e, const std::string& src) {
+  Require(name.size() <= kMaxUrdfNameLength, [&] {
+    return src + ": line " + std::to_string(e.Row()) + ": " + what + " name '" + name.substr(0, 40) +
+           "...' is longer than " + std::to_string(kMaxUrdfNameLength) + " bytes";
+  });
+  Require(IsUtf8(name), [&] {
+    return src + ": line " + std::to_string(e.Row()) + ": " + what + " name is not valid UTF-8";
+  });
+}
+
+// Every child element of `e` appears at most once (URDF reads only the first and would
+// silently ignore a repeated <mass>, <axis>, <limit>, <parent>, ...); `who` names e.
+void RequireSingleChildren(const TiXmlElement& e, const std::string& who, const std::string& src) {
+  std::set<std::string> seen;
+  for (auto* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) {
+    Require(seen.insert(c->ValueStr()).second, [&] {
+      return src + ": line " + std::to_string(c->Row()) + ": " + who + " has a second <" + c->ValueStr() +
+             ">; give it once";
+    });
+  }
+}
+
+// First pass with a plain XML parser: syntax errors with line numbers, names, duplicate names
+// and elements, unknown joint types, loops, and the order of joints in the file.
 std::vector<XmlJoint> ScanXml(const std::string& xml, const std::string& src,
                              std::map<std::string, double>* home) {
+  PreScanXml(xml, src);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -91,12 +194,26 @@ std::vector<XmlJoint> ScanXml(const std::string& xml, const std::string& src,
     throw Error(os.str());
   }
   const TiXmlElement* robot = doc.FirstChildElement("robot");
-  Require(robot != nullptr, src + ": no <robot> element");
+  Require(robot != nullptr, [&] { return src + ": no <robot> element"; });
+  if (const char* n = robot->Attribute("name")) CheckName(n, "robot", *robot, src);
   std::set<std::string> links;
   for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
     const char* n = l->Attribute("name");
-    Require(n != nullptr, src + ": a <link> has no name");
-    Require(links.insert(n).second, src + ": duplicate link name '" + std::string(n) + "'");
+    Require(n != nullptr, [&] { return src + ": line " + std::to_string(l->Row()) + ": a <link> has no name"; });
+    CheckName(n, "link", *l, src);
+    Require(links.insert(n).second, [&] { return src + ": duplicate link name '" + std::string(n) + "'"; });
+    const std::string who = "link '" + std::string(n) + "'";
+    int inertials = 0;
+    for (auto* c = l->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      const std::string& tag = c->ValueStr();
+      if (tag == "inertial") {
+        Require(++inertials == 1, [&] {
+          return src + ": line " + std::to_string(c->Row()) + ": " + who + " has a second <inertial>; give it once";
+        });
+      }
+      // <visual> is not read by gaitlab (and real files repeat its <origin>): not checked.
+      if (tag == "inertial" || tag == "collision") RequireSingleChildren(*c, who + " <" + tag + ">", src);
+    }
   }
   std::vector<XmlJoint> joints;
   std::set<std::string> joint_names;
@@ -106,41 +223,52 @@ std::vector<XmlJoint> ScanXml(const std::string& xml, const std::string& src,
   for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     XmlJoint xj;
     const char* n = j->Attribute("name");
-    Require(n != nullptr, src + ": a <joint> has no name");
+    Require(n != nullptr, [&] { return src + ": line " + std::to_string(j->Row()) + ": a <joint> has no name"; });
+    CheckName(n, "joint", *j, src);
     xj.name = n;
-    Require(joint_names.insert(xj.name).second, src + ": duplicate joint name '" + xj.name + "'");
+    Require(joint_names.insert(xj.name).second, [&] { return src + ": duplicate joint name '" + xj.name + "'"; });
+    RequireSingleChildren(*j, "joint '" + xj.name + "'", src);
     const char* t = j->Attribute("type");
     xj.type = t ? t : "";
     Require(kTypes.count(xj.type) > 0,
-            src + ": joint '" + xj.name + "' has unknown type '" + xj.type + "'");
+            [&] { return src + ": joint '" + xj.name + "' has unknown type '" + xj.type + "'"; });
     auto* p = j->FirstChildElement("parent");
     auto* c = j->FirstChildElement("child");
     Require(p && p->Attribute("link") && c && c->Attribute("link"),
-            src + ": joint '" + xj.name + "' needs <parent link=...> and <child link=...>");
+            [&] { return src + ": joint '" + xj.name + "' needs <parent link=...> and <child link=...>"; });
     xj.parent = p->Attribute("link");
     xj.child = c->Attribute("link");
     Require(links.count(xj.parent) > 0,
-            src + ": joint '" + xj.name + "' names unknown parent link '" + xj.parent + "'");
+            [&] { return src + ": joint '" + xj.name + "' names unknown parent link '" + xj.parent + "'"; });
     Require(links.count(xj.child) > 0,
-            src + ": joint '" + xj.name + "' names unknown child link '" + xj.child + "'");
+            [&] { return src + ": joint '" + xj.name + "' names unknown child link '" + xj.child + "'"; });
     auto prev = parent_joint_of.find(xj.child);
-    Require(prev == parent_joint_of.end(),
-            src + ": kinematic loop: link '" + xj.child + "' is the child of both joint '" +
-                (prev == parent_joint_of.end() ? "" : prev->second) + "' and joint '" + xj.name + "'");
-    parent_joint_of[xj.child] = xj.name;
+    Require(prev == parent_joint_of.end(), [&] {
+      return src + ": kinematic loop: link '" + xj.child + "' is the child of both joint '" + prev->second +
+             "' and joint '" + xj.name + "'";
+    });
+    parent_joint_of.emplace_hint(prev, xj.child, xj.name);
     joints.push_back(xj);
   }
-  // Every link has at most one parent; a cycle then leaves no root or a link unreachable.
+  // Every link has at most one parent; a cycle then leaves no root or a link unreachable. Walk
+  // up from each link until a root or a link already known to reach one: linear in the links.
   std::map<std::string, std::string> parent_link;
   for (const auto& j : joints) parent_link[j.child] = j.parent;
+  std::set<std::string> reaches_root;
   for (const auto& l : links) {
-    std::set<std::string> visited{l};
+    std::vector<std::string> path;
+    std::set<std::string> on_path{l};
     std::string cur = l;
-    while (parent_link.count(cur)) {
-      cur = parent_link[cur];
-      Require(visited.insert(cur).second,
-              src + ": kinematic loop through link '" + cur + "' (joint '" + parent_joint_of[cur] + "')");
+    while (!reaches_root.count(cur)) {
+      path.push_back(cur);
+      auto up = parent_link.find(cur);
+      if (up == parent_link.end()) break;
+      cur = up->second;
+      Require(on_path.insert(cur).second, [&] {
+        return src + ": kinematic loop through link '" + cur + "' (joint '" + parent_joint_of[cur] + "')";
+      });
     }
+    reaches_root.insert(path.begin(), path.end());
   }
   // gaitlab's own extension: <gaitlab><home joint="name" position="rad"/></gaitlab>
   for (auto* g = robot->FirstChildElement("gaitlab"); g; g = g->NextSiblingElement("gaitlab")) {
@@ -148,12 +276,27 @@ std::vector<XmlJoint> ScanXml(const std::string& xml, const std::string& src,
       const char* jn = h->Attribute("joint");
       double q = 0;
       Require(jn && h->QueryDoubleAttribute("position", &q) == TIXML_SUCCESS && std::isfinite(q),
-              src + ": <gaitlab><home> needs joint=\"name\" and a numeric position=\"...\"");
-      Require(joint_names.count(jn) > 0, src + ": <gaitlab><home> names unknown joint '" + std::string(jn) + "'");
+              [&] { return src + ": <gaitlab><home> needs joint=\"name\" and a numeric position=\"...\""; });
+      Require(joint_names.count(jn) > 0,
+              [&] { return src + ": <gaitlab><home> names unknown joint '" + std::string(jn) + "'"; });
       (*home)[jn] = q;
     }
   }
   return joints;
+}
+
+// An <origin> must be finite and within kMaxOffset of its frame (`who` names it).
+void CheckPose(const urdf::Pose& p, const std::string& who) {
+  const double c[7] = {p.position.x, p.position.y, p.position.z, p.rotation.x, p.rotation.y, p.rotation.z,
+                       p.rotation.w};
+  for (double x : c) Require(std::isfinite(x), [&] { return who + " is not finite"; });
+  for (int k = 0; k < 3; ++k) {
+    Require(std::abs(c[k]) <= kMaxOffset, [&] {
+      std::ostringstream os;
+      os << who << " has xyz coordinate " << c[k] << " m beyond +-" << kMaxOffset << " m";
+      return os.str();
+    });
+  }
 }
 
 SimTK::Transform ToTransform(const urdf::Pose& p) {
@@ -178,18 +321,35 @@ void AddInertial(const urdf::Link& link, const SimTK::Transform& X_BL, const std
   const urdf::Inertial& in = *link.inertial;
   const std::string who = src + ": link '" + link.name + "'";
   Require(std::isfinite(in.mass), who + " has a non-finite mass");
-  Require(in.mass >= 0, who + " has negative mass " + std::to_string(in.mass) + " kg");
+  Require(in.mass >= 0, [&] { return who + " has negative mass " + std::to_string(in.mass) + " kg"; });
+  Require(in.mass == 0 || (in.mass >= kMinLinkMass && in.mass <= kMaxLinkMass), [&] {
+    std::ostringstream os;
+    os << who << " has mass " << in.mass << " kg; give 0 (massless) or a mass in [" << kMinLinkMass << ", "
+       << kMaxLinkMass << "] kg";
+    return os.str();
+  });
   const double v[6] = {in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz};
   for (double x : v) Require(std::isfinite(x), who + " has a non-finite inertia entry");
+  for (double x : v) {
+    Require(std::abs(x) <= kMaxInertia, [&] {
+      std::ostringstream os;
+      os << who << " has an inertia entry " << x << " kg m^2 beyond +-" << kMaxInertia;
+      return os.str();
+    });
+  }
+  CheckPose(in.origin, who + " <inertial><origin>");
   Eigen::Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
   const double tol = 1e-9 * std::max(1.0, ev.cwiseAbs().maxCoeff());
-  Require(ev.minCoeff() >= -tol, who + " has a non-positive-definite inertia (a principal moment is " +
-                                     std::to_string(ev.minCoeff()) + " kg m^2)");
-  Require(ev(0) + ev(1) >= ev(2) - tol,
-          who + " has an inertia that violates the triangle inequality (principal moments " +
-              std::to_string(ev(0)) + ", " + std::to_string(ev(1)) + ", " + std::to_string(ev(2)) + ")");
+  Require(ev.minCoeff() >= -tol, [&] {
+    return who + " has a non-positive-definite inertia (a principal moment is " + std::to_string(ev.minCoeff()) +
+           " kg m^2)";
+  });
+  Require(ev(0) + ev(1) >= ev(2) - tol, [&] {
+    return who + " has an inertia that violates the triangle inequality (principal moments " +
+           std::to_string(ev(0)) + ", " + std::to_string(ev(1)) + ", " + std::to_string(ev(2)) + ")";
+  });
   Require(in.mass > 0 || ev.cwiseAbs().maxCoeff() == 0, who + " has zero mass but nonzero inertia");
   if (in.mass == 0) return;
   const SimTK::Transform X_BI = X_BL * ToTransform(in.origin);  // inertial frame in B
@@ -315,6 +475,7 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& src, const Model
     for (auto k = kids.rbegin(); k != kids.rend(); ++k) {
       const urdf::JointSharedPtr& j = *k;
       auto child = urdf->getLink(j->child_link_name);
+      CheckPose(j->parent_to_joint_origin_transform, src + ": joint '" + j->name + "' <origin>");
       const SimTK::Transform X_BJ = it.X_BL * ToTransform(j->parent_to_joint_origin_transform);
       if (j->type == urdf::Joint::FIXED) stack.push_back({child, it.body, X_BJ, nullptr});
       else stack.push_back({child, it.body, X_BJ, j});
@@ -359,6 +520,8 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& src, const Model
       if (!col || !col->geometry || col->geometry->type != urdf::Geometry::SPHERE) continue;
       const double r = static_cast<const urdf::Sphere&>(*col->geometry).radius;
       Require(r > 0 && std::isfinite(r), src + ": link '" + link_name + "' has a sphere of radius <= 0");
+      Require(r <= kMaxOffset, src + ": link '" + link_name + "' has a sphere larger than 1 km");
+      CheckPose(col->origin, src + ": link '" + link_name + "' <collision><origin>");
       FootSpec f;
       f.link = link_name;
       f.body = frame.first;
@@ -388,11 +551,7 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& src, const Model
 }
 
 RobotModel LoadUrdf(const std::string& path, const ModelOptions& options) {
-  std::ifstream in(path);
-  Require(in.good(), "cannot open URDF file '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseUrdf(ss.str(), path, options);
+  return ParseUrdf(ReadFile(path, "URDF file"), path, options);
 }
 
 }  // namespace gaitlab

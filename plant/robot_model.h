@@ -85,10 +85,23 @@ struct RobotModel {
   std::pair<int, SimTK::Transform> LinkFrame(const std::string& link) const;
 };
 
-/// Reads and checks a URDF file. Throws gaitlab::Error naming the file and the offending
-/// link or joint for: missing file, malformed XML, unknown or unsupported joint type,
-/// duplicate names, kinematic loops, negative mass, non-physical inertia, unknown foot link,
-/// a massless body at the end of a chain.
+/// Bounds a URDF must keep, far beyond any real robot, so that a malformed or hostile file is
+/// refused in milliseconds with a named error instead of crashing or hanging the parsers and
+/// Simbody (a real quadruped: 10-40 links, 5 levels of XML, names of a few dozen characters).
+constexpr int kMaxUrdfDepth = 64;          ///< XML element nesting (the XML parsers recurse)
+constexpr size_t kMaxUrdfNameLength = 256; ///< bytes in a robot, link or joint name
+constexpr double kMinLinkMass = 1e-9;      ///< kg, smallest nonzero <mass> (0 = massless link)
+constexpr double kMaxLinkMass = 1e6;       ///< kg, largest <mass>
+constexpr double kMaxInertia = 1e6;        ///< kg m^2, largest |entry| of an <inertia>
+constexpr double kMaxOffset = 1e3;         ///< m, largest |coordinate| of any <origin xyz>
+
+/// Reads and checks a URDF file (at most kMaxInputBytes). Throws gaitlab::Error naming the
+/// file and the offending link or joint (with the line where the parser gives one) for:
+/// missing file, malformed XML, nesting deeper than kMaxUrdfDepth, a DOCTYPE, names that are
+/// longer than kMaxUrdfNameLength or not UTF-8, unknown or unsupported joint type, duplicate
+/// names, a repeated element (<mass>, <axis>, <limit>, <parent>, ...), kinematic loops, a mass
+/// outside {0} and [kMinLinkMass, kMaxLinkMass], non-physical or huge inertia, an origin beyond
+/// kMaxOffset, unknown foot link, a massless body at the end of a chain.
 RobotModel LoadUrdf(const std::string& path, const ModelOptions& options = {});
 /// Same, from URDF text (`source` names it in errors).
 RobotModel ParseUrdf(const std::string& xml, const std::string& source,

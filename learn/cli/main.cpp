@@ -17,6 +17,15 @@ int main(int argc, char** argv) {
   gaitlab::cli::RegisterFit(root);
   gaitlab::cli::RegisterTable(root);
   gaitlab::cli::RegisterEvaluate(root);
+  // CLI11 reads an unknown first word as a stray argument and says "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : root.get_subcommands({})) known |= sub->check_name(argv[1]);
+    if (!known) {
+      std::fprintf(stderr, "gaitlab: error: unknown subcommand '%s' (gaitlab --help lists them)\n", argv[1]);
+      return 2;
+    }
+  }
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

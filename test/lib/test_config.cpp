@@ -391,3 +391,78 @@ TEST(Config, RequireValidThrowsIsValidsReasonWithTheContext) {
 
 }  // namespace
 }  // namespace gaitlab
+
+namespace gaitlab {
+namespace {
+
+TEST(ConfigBounds, YamlAliasBombIsAnErrorNamingTheFileNotAnOutOfMemory) {
+  // Nine levels of nine aliases: ~480 bytes that expand to 9^9 (387 million) nodes.
+  std::string yaml = "a0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9]\n";
+  for (int i = 1; i <= 9; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    yaml += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p + ", " + p + ", " + p + ", " + p + ", " +
+            p + ", " + p + ", " + p + ", " + p + ", " + p + "]\n";
+  }
+  const std::string path = TempFile("bomb.yaml", yaml);
+  ExpectErrorNaming([&] { ReadConfigFile(path); }, {path, "alias"}, true);
+  std::remove(path.c_str());
+}
+
+TEST(ConfigBounds, YamlWithAliasesBelowTheBoundExpandsThemAsCopies) {
+  const Json j = ParseConfigText("a: &x {k: 1}\nb: *x\n", "alias.yaml", true);
+  EXPECT_EQ(j.at("b").at("k").get<int>(), 1);
+  EXPECT_EQ(j.at("a"), j.at("b"));
+}
+
+TEST(ConfigBounds, NestingDeeperThanTheBoundIsAnErrorInJsonAndYaml) {
+  const int deep = kMaxConfigDepth + 10;
+  const std::string json = std::string(deep, '[') + std::string(deep, ']');
+  ExpectErrorNaming([&] { ParseConfigText(json, "deep.json", false); }, {"deep.json", "nests deeper"}, true);
+  ExpectErrorNaming([&] { ParseConfigText(json, "deep.yaml", true); }, {"deep.yaml", "nests deeper"}, true);
+  // ... and a depth within the bound is read.
+  const std::string ok = std::string(kMaxConfigDepth - 2, '[') + std::string(kMaxConfigDepth - 2, ']');
+  EXPECT_NO_THROW(ParseConfigText(ok, "ok.json", false));
+  EXPECT_NO_THROW(ParseConfigText(ok, "ok.yaml", true));
+}
+
+TEST(ConfigBounds, AnEndlessConfigFileIsAnErrorNamingIt) {
+  ExpectErrorNaming([] { ReadConfigFile("/dev/zero"); }, {"config file '/dev/zero'"}, true);
+}
+
+TEST(ConfigBounds, YamlIntegerTooLongForLongIsNotClampedToLongMax) {
+  // strtol clamps 99999999999999999999 to LONG_MAX; it must stay the number it is (a double).
+  const Json j = ParseConfigText("x: 99999999999999999999\n", "big.yaml", true);
+  ASSERT_TRUE(j.at("x").is_number_float());
+  EXPECT_EQ(j.at("x").get<double>(), 1e20);
+  Fixture fx;
+  const std::string path = TempFile("bigint.yaml", "other:\n  seed: 99999999999999999999\n");
+  ExpectErrorNaming([&] { fx.set.LoadFile(path); }, {"other.seed", "integer"}, true);
+  std::remove(path.c_str());
+}
+
+TEST(ConfigBounds, SetIntegerBeyondLongIsAnErrorNamingTheField) {
+  Fixture fx;
+  ExpectErrorNaming([&] { fx.set.ApplySet("other.seed=99999999999999999999"); }, {"other.seed", "range"}, true);
+  ExpectErrorNaming([&] { fx.set.ApplySet("other.seed=1e300"); }, {"other.seed", "integer"}, true);
+  ExpectErrorNaming([&] { fx.set.ApplySet("demo.gain=1e999"); }, {"demo.gain", "range"}, true);
+  EXPECT_EQ(fx.other.seed, 7);
+}
+
+TEST(ConfigBounds, SetListWithATrailingCommaIsAnErrorNamingTheField) {
+  Fixture fx;
+  ExpectErrorNaming([&] { fx.set.ApplySet("demo.weights=1,2,"); }, {"demo.weights", "comma"}, true);
+  EXPECT_EQ(fx.demo.weights, (std::vector<double>{1.0, 2.0}));
+}
+
+TEST(ConfigBounds, ApplySetIsApplySetsOfOneAssignment) {
+  Fixture one, many;
+  one.set.ApplySet("demo.count=42");
+  many.set.ApplySets({"demo.count=42"});
+  EXPECT_EQ(one.demo.count, 42);
+  EXPECT_EQ(one.set.ToJson(), many.set.ToJson());
+  ExpectErrorNaming([&] { one.set.ApplySet("demo.count=0"); }, {"demo", "demo.count must be in [1, 100]"}, true);
+  EXPECT_EQ(one.demo.count, 42);
+}
+
+}  // namespace
+}  // namespace gaitlab

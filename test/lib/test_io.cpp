@@ -8,10 +8,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <string>
 #include <thread>
@@ -20,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "lib/error.h"
+#include "test/expect_error.h"
 
 namespace gaitlab {
 namespace {
@@ -206,6 +209,46 @@ TEST_F(Io, MakeDirectoriesThroughAFileIsAnErrorNamingThePath) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace gaitlab
+
+namespace gaitlab {
+namespace {
+
+double SecondsOf(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+TEST(ReadFileBounds, AFileUpToTheLimitIsReadWhole) {
+  const std::string p = ::testing::TempDir() + "/gaitlab_io_limit_" + std::to_string(::getpid());
+  const std::string text(1000, 'x');
+  std::ofstream(p) << text;
+  EXPECT_EQ(ReadFile(p, "", 1000), text);
+  std::remove(p.c_str());
+}
+
+TEST(ReadFileBounds, AFileOverTheLimitIsAnErrorNamingItAndTheLimit) {
+  const std::string p = ::testing::TempDir() + "/gaitlab_io_over_" + std::to_string(::getpid());
+  std::ofstream(p) << std::string(1001, 'x');
+  test_util::ExpectErrorNaming([&] { ReadFile(p, "config file", 1000); }, {"config file", p, "1000 bytes"}, true);
+  std::remove(p.c_str());
+}
+
+TEST(ReadFileBounds, AnEndlessDeviceStopsAtTheDefaultLimitWithinSeconds) {
+  // /dev/zero never ends: without the bound this ran ~35 s into std::bad_alloc.
+  const double s = SecondsOf([] {
+    test_util::ExpectErrorNaming([] { ReadFile("/dev/zero", "URDF file"); },
+                                 {"URDF file '/dev/zero'", std::to_string(kMaxInputBytes)}, true);
+  });
+  EXPECT_LT(s, 10.0);
+}
+
+TEST(ReadFileBounds, ADirectoryIsAnErrorNamingIt) {
+  test_util::ExpectErrorNaming([] { ReadFile(::testing::TempDir()); }, {::testing::TempDir(), "directory"}, true);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -858,6 +859,123 @@ TEST(LoaderErrors, InvalidModelOptionsAreErrorsNamingTheField) {
   ModelOptions opt;
   opt.foot_radius = 0;
   ExpectErrorNaming([&] { LoadUrdf(kHyq, opt); }, {"model.foot_radius"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hostile input: bounded before it can crash or hang the parsers (each case of issue 9, §5).
+// ---------------------------------------------------------------------------------------------
+double SecondsOf(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A chain base - l1 - l2 - ... - l<n>, each joined by a revolute joint.
+std::string Chain(int n) {
+  std::string body = Link("l0");
+  for (int i = 1; i <= n; ++i) {
+    body += Link("l" + std::to_string(i));
+    body += Joint("j" + std::to_string(i), "revolute", "l" + std::to_string(i - 1), "l" + std::to_string(i), kLimit);
+  }
+  return Robot(body);
+}
+
+TEST(LoaderHostile, FiftyThousandNestedElementsAreAnErrorNamingTheLineNotACrash) {
+  // TinyXML parses recursively: this segfaulted (and 20,000 levels took 8 s).
+  std::string xml = "<robot name=\"t\">\n";
+  for (int i = 0; i < 50000; ++i) xml += "<a>";
+  ExpectUrdfError(xml, {"line 2", "nest deeper than " + std::to_string(kMaxUrdfDepth)});
+}
+
+TEST(LoaderHostile, NestingUpToTheBoundIsLeftToTheParser) {
+  // Depth kMaxUrdfDepth in an ignored element, comments, CDATA and quoted '>' do not count.
+  std::string deep;
+  for (int i = 2; i < kMaxUrdfDepth; ++i) deep += "<x a=\"1 > 0\">";
+  for (int i = 2; i < kMaxUrdfDepth; ++i) deep += "</x>";
+  const std::string xml = Robot("<!-- <a><b> --><![CDATA[<c><d>]]>" + deep + Link("base_link"));
+  EXPECT_EQ(ParseUrdf(xml, "deep.urdf").bodies.size(), 1u);
+}
+
+TEST(LoaderHostile, A20000LinkChainLoadsInWellUnderAFewSeconds) {
+  // The loop check walked to the root per link, building a message at every step: 36 s for
+  // 10,000 links. Linear now; each body is the chain's next link.
+  const std::string xml = Chain(20000);
+  RobotModel m;
+  const double s = SecondsOf([&] { m = ParseUrdf(xml, "chain.urdf"); });
+  ASSERT_EQ(m.bodies.size(), 20001u);
+  EXPECT_EQ(m.bodies[20000].link, "l20000");
+  EXPECT_EQ(m.bodies[20000].parent, 19999);
+  EXPECT_LT(s, 5.0);
+}
+
+TEST(LoaderHostile, ANameLongerThanTheBoundIsAnErrorAndQuick) {
+  // A 50 MB robot name made every eagerly built message copy it: simulate ran > 60 s.
+  const std::string huge(50u << 20, 'r');
+  const std::string xml = "<robot name=\"" + huge + "\">" + Link("base_link") + "</robot>";
+  const double s = SecondsOf([&] { ExpectUrdfError(xml, {"robot name", std::to_string(kMaxUrdfNameLength)}); });
+  EXPECT_LT(s, 5.0);
+  ExpectUrdfError(Robot(Link(std::string(kMaxUrdfNameLength + 1, 'l'))), {"link name"});
+  ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint(std::string(kMaxUrdfNameLength + 1, 'j'), "revolute", "base", "shin", kLimit)),
+                  {"joint name"});
+  EXPECT_NO_THROW(ParseUrdf(Robot(Link(std::string(kMaxUrdfNameLength, 'l'))), "long.urdf"));
+}
+
+TEST(LoaderHostile, NamesThatAreNotUtf8AreErrors) {
+  // nlohmann's dump throws on invalid UTF-8: `--json` printed a type error instead of the result.
+  ExpectUrdfError("<robot name=\"bad\xff\xfe\">" + Link("base_link") + "</robot>", {"robot name", "UTF-8"});
+  ExpectUrdfError(Robot(Link("base\xc0\xaf")), {"link name", "UTF-8"});  // overlong '/'
+  ExpectUrdfError(Robot(Link("base\xed\xa0\x80")), {"link name", "UTF-8"});  // a surrogate
+  const RobotModel m = ParseUrdf("<robot name=\"r\xc3\xb6\xe2\x82\xac\xf0\x9f\x90\x95\">" + Link("base_link") + "</robot>", "utf8.urdf");
+  EXPECT_EQ(m.name, "r\xc3\xb6\xe2\x82\xac\xf0\x9f\x90\x95");
+}
+
+TEST(LoaderHostile, MassOutsideTheSaneRangeNamesTheLink) {
+  // 1e308 and 3e-310 kg passed the loader and made Simbody throw a 3-line message naming no link.
+  ExpectUrdfError(Robot(Link("base") + Link("heavy_link", Inertial("1e308")) + Joint("knee", "revolute", "base", "heavy_link", kLimit)),
+                  {"heavy_link", "mass"});
+  ExpectUrdfError(Robot(Link("base") + Link("tiny_link", Inertial("3e-310")) + Joint("knee", "revolute", "base", "tiny_link", kLimit)),
+                  {"tiny_link", "mass"});
+  ExpectUrdfError(Robot(Link("base") + Link("tiny_link", Inertial("5e-10")) + Joint("knee", "revolute", "base", "tiny_link", kLimit)),
+                  {"tiny_link", "mass"});
+  EXPECT_NO_THROW(ParseUrdf(Robot(Link("base") + Link("light", Inertial("1e-9", "0 0 0", "0 0 0", "ixx=\"0\" iyy=\"0\" izz=\"0\" ixy=\"0\" ixz=\"0\" iyz=\"0\"")) +
+                                  Joint("knee", "revolute", "base", "light", kLimit)),
+                            "light.urdf"));
+}
+
+TEST(LoaderHostile, HugeInertiaOrInertialOriginNamesTheLink) {
+  ExpectUrdfError(Robot(Link("base") + Link("far_link", Inertial("1", "1e308 0 0")) + Joint("knee", "revolute", "base", "far_link", kLimit)),
+                  {"far_link", "<inertial><origin>"});
+  ExpectUrdfError(Robot(Link("base") + Link("wide_link", Inertial("1", "0 0 0", "0 0 0", "ixx=\"1e300\" iyy=\"1e300\" izz=\"1e300\" ixy=\"0\" ixz=\"0\" iyz=\"0\"")) +
+                        Joint("knee", "revolute", "base", "wide_link", kLimit)),
+                  {"wide_link", "inertia"});
+  ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint("far_joint", "revolute", "base", "shin", kLimit + "<origin xyz=\"0 0 -1e5\"/>")),
+                  {"far_joint", "<origin>"});
+}
+
+TEST(LoaderHostile, RepeatedElementsAreErrorsNamingTheLinkOrJointAndTheLine) {
+  // urdfdom reads the first and ignores the rest: a second <mass> was silently dropped.
+  ExpectUrdfError(Robot(Link("base") + "<link name=\"shin_link\">\n<inertial><mass value=\"1\"/>\n<mass value=\"2\"/>"
+                                       "<inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n" +
+                        Joint("knee", "revolute", "base", "shin_link", kLimit)),
+                  {"shin_link", "second <mass>", "line 6"});
+  ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint("knee_joint", "revolute", "base", "shin", kLimit + "<axis xyz=\"1 0 0\"/>")),
+                  {"knee_joint", "second <axis>", "line 5"});
+  ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint("knee_joint", "revolute", "base", "shin", kLimit + kLimit.substr(kLimit.find("<limit")))),
+                  {"knee_joint", "second <limit>"});
+  ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint("knee_joint", "revolute", "base", "shin", "<parent link=\"shin\"/>" + kLimit)),
+                  {"knee_joint", "second <parent>"});
+  ExpectUrdfError(Robot(Link("base", Inertial("1") + Inertial("2"))), {"base", "second <inertial>"});
+}
+
+TEST(LoaderHostile, ADoctypeIsAnErrorSayingItIsNotSupported) {
+  // It used to say "no <robot> element".
+  ExpectUrdfError("<?xml version=\"1.0\"?>\n<!DOCTYPE robot [<!ENTITY e \"x\">]>\n" + Robot(Link("base_link")),
+                  {"line 2", "DOCTYPE"});
+}
+
+TEST(LoaderHostile, AnEndlessFileIsAnErrorNamingItWithinSeconds) {
+  const double s = SecondsOf([] { ExpectErrorNaming([] { LoadUrdf("/dev/zero"); }, {"URDF file '/dev/zero'"}); });
+  EXPECT_LT(s, 10.0);
 }
 
 }  // namespace

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses (test/fuzz/) with clang in build-fuzz/ and runs each for
+# SECONDS (default 600), two at a time, niced. Logs: build-fuzz/fuzz_NAME.log; new inputs:
+# build-fuzz/corpus/NAME/; crashes: build-fuzz/crash-* (reproduce: build-fuzz/test/fuzz/fuzz_NAME FILE).
+# usage: scripts/fuzz.sh [SECONDS] [NAME...]   (NAME: urdf config readers; default all)
+# A 30 s run of each is also in the fuzz build's own test suite: ctest --test-dir build-fuzz.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-600}
+shift || true
+names=("$@")
+[ ${#names[@]} -gt 0 ] || names=(urdf config readers)
+cxx=${FUZZ_CXX:-clang++}
+command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (apt-get install clang)" >&2; exit 1; }
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" "${launcher[@]}" \
+  -DGAITLAB_BUILD_TESTS=OFF -DGAITLAB_FUZZ=ON \
+  -DCMAKE_CXX_FLAGS="-g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
+targets=()
+for n in "${names[@]}"; do targets+=("fuzz_$n"); done
+nice cmake --build build-fuzz -j"${JOBS:-2}" --target "${targets[@]}"
+
+seeds() {
+  case $1 in
+    urdf) echo data/robots ;;
+    config) echo test/fuzz/seeds/config ;;
+    readers) echo data/gait_table ;;
+  esac
+}
+run() {
+  local n=$1
+  mkdir -p "build-fuzz/corpus/$n"
+  # -artifact_prefix keeps crash files apart per harness; -fork-free so the stats line is one run.
+  nice -n 10 "build-fuzz/test/fuzz/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="build-fuzz/crash-$n-" "build-fuzz/corpus/$n" "$(seeds "$n")" \
+    >"build-fuzz/fuzz_$n.log" 2>&1 && echo "fuzz_$n: no crash" || echo "fuzz_$n: FAILED, see build-fuzz/fuzz_$n.log"
+  grep -E "^stat::(number_of_executed_units|average_exec_per_sec)|cov: " "build-fuzz/fuzz_$n.log" | tail -3
+}
+running=0
+for n in "${names[@]}"; do
+  run "$n" &
+  running=$((running + 1))
+  if [ $running -ge 2 ]; then wait -n; running=$((running - 1)); fi
+done
+wait
