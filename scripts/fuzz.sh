@@ -14,9 +14,11 @@ cxx=${FUZZ_CXX:-clang++}
 command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (apt-get install clang)" >&2; exit 1; }
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# -fno-sanitize=object-size: Simbody's Mat/Vec hand out rows by reinterpreting their storage
+# (SimTKcommon/internal/Mat.h), which that check flags on every model, valid or not.
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER="$cxx" "${launcher[@]}" \
   -DGAITLAB_BUILD_TESTS=OFF -DGAITLAB_FUZZ=ON \
-  -DCMAKE_CXX_FLAGS="-g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
+  -DCMAKE_CXX_FLAGS="-g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=object-size -fno-sanitize-recover=undefined" >/dev/null
 targets=()
 for n in "${names[@]}"; do targets+=("fuzz_$n"); done
 nice cmake --build build-fuzz -j"${JOBS:-2}" --target "${targets[@]}"
@@ -28,12 +30,15 @@ seeds() {
     readers) echo data/gait_table ;;
   esac
 }
+# Longest input tried: libFuzzer's default is the longest seed (the config seeds are ~100 bytes,
+# too short for an alias bomb).
+max_len() { case $1 in config) echo 4096 ;; *) echo 262144 ;; esac; }
 run() {
   local n=$1
   mkdir -p "build-fuzz/corpus/$n"
-  # -artifact_prefix keeps crash files apart per harness; -fork-free so the stats line is one run.
+  # -artifact_prefix keeps crash files apart per harness.
   nice -n 10 "build-fuzz/test/fuzz/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="build-fuzz/crash-$n-" "build-fuzz/corpus/$n" "$(seeds "$n")" \
+    -max_len="$(max_len "$n")" -print_final_stats=1 -artifact_prefix="build-fuzz/crash-$n-" "build-fuzz/corpus/$n" "$(seeds "$n")" \
     >"build-fuzz/fuzz_$n.log" 2>&1 && echo "fuzz_$n: no crash" || echo "fuzz_$n: FAILED, see build-fuzz/fuzz_$n.log"
   grep -E "^stat::(number_of_executed_units|average_exec_per_sec)|cov: " "build-fuzz/fuzz_$n.log" | tail -3
 }

@@ -8,9 +8,11 @@ cd "$(dirname "$0")/.."
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 # Release keeps the optimiser (and NDEBUG undefined, see CMakeLists.txt); -g1 gives file:line
-# in reports; UBSan aborts on its first finding instead of printing and going on.
+# in reports; UBSan aborts on its first finding instead of printing and going on. Without
+# object-size: Simbody's Mat/Vec hand out rows by reinterpreting their storage
+# (SimTKcommon/internal/Mat.h), which that check flags on every model.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" \
-  -DCMAKE_CXX_FLAGS="-g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined" \
+  -DCMAKE_CXX_FLAGS="-g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize=object-size -fno-sanitize-recover=undefined" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 start=$(date +%s)
 nice cmake --build build-asan -j"${JOBS:-$(nproc)}"

@@ -94,6 +94,7 @@ std::string SpeedDir(const std::string& root, double speed) {
   return root + buf;
 }
 
-void PrintJson(const Json& j) { std::cout << j.dump(2) << std::endl; }
+// Invalid UTF-8 (a file path, say) becomes U+FFFD instead of a nlohmann type error.
+void PrintJson(const Json& j) { std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << std::endl; }
 
 }  // namespace gaitlab::cli

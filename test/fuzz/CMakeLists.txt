@@ -18,8 +18,9 @@ if(NOT GAITLAB_HAVE_LIBFUZZER)
   return()
 endif()
 
-# gaitlab_fuzzer(NAME SEED_DIRS... LIBS lib...): fuzz_NAME from fuzz_NAME.cpp, and a ctest entry
-# Fuzz.NAME that fuzzes it for 30 s from a fresh corpus folder plus the seed folders.
+# gaitlab_fuzzer(NAME SEEDS dir... LIBS lib...): fuzz_NAME from fuzz_NAME.cpp, and a ctest entry
+# Fuzz.NAME that fuzzes it for 30 s from a corpus folder of the build plus the seed folders
+# (inputs up to 8 KiB or the longest seed).
 function(gaitlab_fuzzer name)
   cmake_parse_arguments(F "" "" "SEEDS;LIBS" ${ARGN})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
@@ -29,7 +30,7 @@ function(gaitlab_fuzzer name)
   set(_corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus_${name})
   file(MAKE_DIRECTORY ${_corpus})
   add_test(NAME Fuzz.${name}
-           COMMAND fuzz_${name} -max_total_time=30 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+           COMMAND fuzz_${name} -max_total_time=30 -max_len=8192 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
                    ${_corpus} ${F_SEEDS})
 endfunction()
 

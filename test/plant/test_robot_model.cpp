@@ -905,7 +905,7 @@ TEST(LoaderHostile, A20000LinkChainLoadsInWellUnderAFewSeconds) {
   ASSERT_EQ(m.bodies.size(), 20001u);
   EXPECT_EQ(m.bodies[20000].link, "l20000");
   EXPECT_EQ(m.bodies[20000].parent, 19999);
-  EXPECT_LT(s, 5.0);
+  EXPECT_LT(s, 10.0);  // generous for sanitizer builds; it took > 60 s
 }
 
 TEST(LoaderHostile, ANameLongerThanTheBoundIsAnErrorAndQuick) {
@@ -913,7 +913,7 @@ TEST(LoaderHostile, ANameLongerThanTheBoundIsAnErrorAndQuick) {
   const std::string huge(50u << 20, 'r');
   const std::string xml = "<robot name=\"" + huge + "\">" + Link("base_link") + "</robot>";
   const double s = SecondsOf([&] { ExpectUrdfError(xml, {"robot name", std::to_string(kMaxUrdfNameLength)}); });
-  EXPECT_LT(s, 5.0);
+  EXPECT_LT(s, 10.0);  // generous for sanitizer builds; it took > 60 s
   ExpectUrdfError(Robot(Link(std::string(kMaxUrdfNameLength + 1, 'l'))), {"link name"});
   ExpectUrdfError(Robot(Link("base") + Link("shin") + Joint(std::string(kMaxUrdfNameLength + 1, 'j'), "revolute", "base", "shin", kLimit)),
                   {"joint name"});
