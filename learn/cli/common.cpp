@@ -48,6 +48,7 @@ PlantParams RobotArgs::LoadParams(ConfigSet* extra) const {
   return p;
 }
 
-void PrintJson(const Json& j) { std::cout << j.dump(2) << std::endl; }
+// Invalid UTF-8 (a file path, say) becomes U+FFFD instead of a nlohmann type error.
+void PrintJson(const Json& j) { std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << std::endl; }
 
 }  // namespace gaitlab::cli
