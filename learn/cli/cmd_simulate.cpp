@@ -1,6 +1,8 @@
 // gaitlab simulate: one trot run with the default (RCF) policy, a learned one, or a gait table's.
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
+#include <limits>
 #include <memory>
 
 #include "learn/cli/commands.h"
@@ -24,7 +26,8 @@ void RegisterSimulate(CLI::App& root) {
   cmd->add_option("--duration", args->duration, "simulated time (s)")->capture_default_str()->check(CLI::Range(0.01, 1e5));
   cmd->add_option("--params", args->params_file, "policy JSON (e.g. policy.json from gaitlab learn)");
   cmd->add_option("--table", args->table_file, "gait table JSON (gaitlab fit --table-json): the policy at --speed");
-  cmd->add_option("--seed", args->seed, "0 = exact start; otherwise a small random joint perturbation");
+  cmd->add_option("--seed", args->seed, "0 = exact start; otherwise a small random joint perturbation")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{std::numeric_limits<std::int64_t>::max()}));
   cmd->add_option("--out", args->out, "trajectory CSV");
   cmd->add_option("--push", args->push, "T,Fx,Fy,DUR: push the trunk with (Fx,Fy) N from T s for DUR s")
       ->delimiter(',')->expected(4);

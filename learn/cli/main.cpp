@@ -28,8 +28,16 @@ int main(int argc, char** argv) {
   }
   try {
     root.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return root.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return root.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return root.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line naming the option (CLI11's own exit() adds "Run with --help ..." on a second).
+    std::fprintf(stderr, "gaitlab: error: %s (--help lists the options)\n", e.what());
+    return e.get_exit_code();
   } catch (const gaitlab::Error& e) {
     std::fprintf(stderr, "gaitlab: error: %s\n", e.what());
     return 2;

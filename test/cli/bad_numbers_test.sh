@@ -34,6 +34,7 @@ rejects wcpg_f_tiny wcpg.f simulate --duration 0.1 --set wcpg.f=1e-300
 rejects stiffness_huge contact.stiffness simulate --duration 0.1 --set contact.stiffness=1e308
 rejects out_dev_full /dev/full simulate --duration 0.1 --out /dev/full
 rejects out_missing_dir "$T/no/such/dir/sim.csv" simulate --duration 0.1 --out "$T/no/such/dir/sim.csv"
+rejects seed_negative --seed simulate --duration 0.1 --seed -1
 
 # A good --out: the CSV is complete (header + one row per 1 ms tick) and alone in its folder.
 mkdir "$T/ok"
