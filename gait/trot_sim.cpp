@@ -7,6 +7,7 @@
 #include "lib/atomic_file.h"
 #include "lib/random.h"
 #include "plant/scenarios.h"
+#include "lib/json.h"
 
 namespace gaitlab {
 
@@ -245,14 +246,13 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
 }
 
 Json SummaryToJson(const TrotSummary& s) {
-  auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
   return {{"commanded_speed", s.commanded_speed},
           {"target_speed", s.target_speed},
           {"mean_speed", s.mean_speed},
-          {"speed_error", num(s.speed_error)},
+          {"speed_error", JsonFiniteOrNull(s.speed_error)},
           {"distance", s.distance},
           {"energy", s.energy},
-          {"cot", num(s.cot)},
+          {"cot", JsonFiniteOrNull(s.cot)},
           {"pitch_roll_var", s.pitch_roll_var},
           {"max_roll", s.max_roll},
           {"max_pitch", s.max_pitch},

@@ -99,9 +99,8 @@ void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
     for (size_t k = 0; k < values.size(); ++k) {
       Require(std::isfinite(values[k]), src + ": parameter '" + names[k] + "' is not finite (" + FormatNumber(values[k]) + ")");
     }
-    std::string why;
-    Require(lp.policy.wcpg.IsValid(&why), src + ": invalid wcpg: " + why);
-    Require(lp.policy.gains.IsValid(&why), src + ": invalid gains: " + why);
+    RequireValid(lp.policy.wcpg, src + ": invalid wcpg");
+    RequireValid(lp.policy.gains, src + ": invalid gains");
     if (&lp == &first) continue;
     const std::string pair = first.source + " and " + src;
     Require(lp.policy.gains.n_bases() == first.policy.gains.n_bases() && lp.policy.gains.FlatNames() == first_names,

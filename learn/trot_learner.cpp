@@ -607,8 +607,8 @@ std::map<std::string, std::string> ImpedancePlotVars(const LearnResult& r) {
 Json SummaryBrief(const TrotSummary& s) {
   return Json{{"fell", s.fell},
               {"mean_speed", s.mean_speed},
-              {"speed_error", std::isfinite(s.speed_error) ? Json(s.speed_error) : Json(nullptr)},
-              {"cot", std::isfinite(s.cot) ? Json(s.cot) : Json(nullptr)},
+              {"speed_error", JsonFiniteOrNull(s.speed_error)},
+              {"cot", JsonFiniteOrNull(s.cot)},
               {"pitch_roll_var", s.pitch_roll_var},
               {"max_roll", s.max_roll},
               {"max_pitch", s.max_pitch},

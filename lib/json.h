@@ -98,6 +98,9 @@ inline Json ReadJsonFile(const std::string& path) {
   }
 }
 
+/// A number for a JSON report: itself when finite, null otherwise (JSON has no NaN or inf).
+inline Json JsonFiniteOrNull(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
+
 /// Eigen vector <-> JSON list.
 inline Json ToJson(const Eigen::VectorXd& v) { return Json(std::vector<double>(v.data(), v.data() + v.size())); }
 inline Eigen::VectorXd JsonToVector(const Json& a, const std::string& where, size_t max_size = kJsonMaxArray) {

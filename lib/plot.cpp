@@ -73,19 +73,4 @@ std::string RunPlotScript(const std::string& script, const std::string& dir,
   return "ok";
 }
 
-std::string RunGnuplot(const std::string& script_path) {
-  const size_t slash = script_path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : script_path.substr(0, slash);
-  const std::string name = slash == std::string::npos ? script_path : script_path.substr(slash + 1);
-  if (!HaveGnuplot(script_path)) return "gnuplot not found";
-  const std::string cmd =
-      "cd " + ShellQuote(dir) + " && gnuplot " + ShellQuote(name) + " >" + ShellQuote(name + ".log") + " 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "gaitlab: warning: gnuplot failed on %s (see %s.log)\n", script_path.c_str(),
-                 script_path.c_str());
-    return "gnuplot failed (see " + script_path + ".log)";
-  }
-  return "ok";
-}
-
 }  // namespace gaitlab

@@ -23,8 +23,4 @@ std::string PlotScriptDir();
 std::string RunPlotScript(const std::string& script, const std::string& dir,
                           const std::map<std::string, std::string>& vars = {});
 
-/// Runs `gnuplot <script>` in the script's folder, its messages into <script>.log (legacy form
-/// for scripts written by the program; same return values as RunPlotScript).
-std::string RunGnuplot(const std::string& script_path);
-
 }  // namespace gaitlab

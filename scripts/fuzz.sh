@@ -35,17 +35,23 @@ seeds() {
 max_len() { case $1 in config) echo 4096 ;; *) echo 262144 ;; esac; }
 run() {
   local n=$1
+  local rc=0
   mkdir -p "build-fuzz/corpus/$n"
   # -artifact_prefix keeps crash files apart per harness.
   nice -n 10 "build-fuzz/test/fuzz/fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
     -max_len="$(max_len "$n")" -print_final_stats=1 -artifact_prefix="build-fuzz/crash-$n-" "build-fuzz/corpus/$n" "$(seeds "$n")" \
-    >"build-fuzz/fuzz_$n.log" 2>&1 && echo "fuzz_$n: no crash" || echo "fuzz_$n: FAILED, see build-fuzz/fuzz_$n.log"
-  grep -E "^stat::(number_of_executed_units|average_exec_per_sec)|cov: " "build-fuzz/fuzz_$n.log" | tail -3
+    >"build-fuzz/fuzz_$n.log" 2>&1 || rc=$?
+  grep -E "^stat::(number_of_executed_units|average_exec_per_sec)|cov: " "build-fuzz/fuzz_$n.log" | tail -3 || true
+  if [ $rc -eq 0 ]; then echo "fuzz_$n: no crash in $secs s"; else echo "fuzz_$n: FAILED, see build-fuzz/fuzz_$n.log"; fi
+  return $rc
 }
+# Two at a time; the exit status is non-zero if any harness found a crash.
+failed=0
 running=0
 for n in "${names[@]}"; do
   run "$n" &
   running=$((running + 1))
-  if [ $running -ge 2 ]; then wait -n; running=$((running - 1)); fi
+  if [ $running -ge 2 ]; then wait -n || failed=1; running=$((running - 1)); fi
 done
-wait
+while [ $running -gt 0 ]; do wait -n || failed=1; running=$((running - 1)); done
+exit $failed

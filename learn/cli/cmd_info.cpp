@@ -5,6 +5,7 @@
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
 #include "plant/plant.h"
+#include "lib/json.h"
 
 namespace gaitlab::cli {
 
@@ -22,11 +23,10 @@ void RegisterInfo(CLI::App& root) {
     j["dofs"] = plant.NumMobilities();
     j["bodies"] = model->bodies.size();
     Json joints = Json::array();
-    auto num = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
     for (int jx = 0; jx < plant.NumJoints(); ++jx) {
       const BodySpec& b = plant.JointSpec(jx);
-      joints.push_back({{"name", b.joint}, {"type", JointTypeName(b.type)}, {"lower", num(b.lower)},
-                        {"upper", num(b.upper)}, {"effort", num(b.effort)}, {"velocity", num(b.velocity)}});
+      joints.push_back({{"name", b.joint}, {"type", JointTypeName(b.type)}, {"lower", JsonFiniteOrNull(b.lower)},
+                        {"upper", JsonFiniteOrNull(b.upper)}, {"effort", JsonFiniteOrNull(b.effort)}, {"velocity", JsonFiniteOrNull(b.velocity)}});
     }
     j["joints"] = joints;
     Json feet = Json::array();
