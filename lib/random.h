@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "lib/error.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 
@@ -83,7 +84,6 @@ class RandomStream {
     const double u1 = UniformOpen();
     const double u2 = Uniform();
     const double r = std::sqrt(-2.0 * std::log(u1));
-    constexpr double kTwoPi = 6.283185307179586476925286766559;
     const double angle = kTwoPi * u2;
     spare_ = r * std::sin(angle);
     has_spare_ = true;

@@ -14,18 +14,13 @@
 #include "gait/wcpg.h"
 
 #include "../alloc_counter.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDt = 0.001;  // s
 
-double WrapPi(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a < 0) a += 2 * kPi;
-  return a - kPi;
-}
 
 // A trotting robot's roll as seen by the IMU: mean offset, fundamental at the stride frequency
 // with a phase lag behind the touch-down, two harmonics and white noise; the reference leg is

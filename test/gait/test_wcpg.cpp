@@ -14,22 +14,17 @@
 #include "lib/config.h"
 
 #include "../alloc_counter.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDt = 0.001;  // s, control tick
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-double WrapPi(double a) {
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a < 0) a += 2 * kPi;
-  return a - kPi;
-}
 
 struct Sample {
   double t;

@@ -23,13 +23,13 @@
 #include "lib/io.h"
 #include "lib/random.h"
 #include "test/expect_error.h"
+#include "lib/math.h"
 
 namespace gaitlab {
 namespace {
 
 using test_util::ExpectErrorNaming;
 namespace fs = std::filesystem;
-constexpr double kTwoPi = 6.2831853071795864769;
 
 // ---- synthetic policies: every learned parameter a known smooth function of speed v ----
 

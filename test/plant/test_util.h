@@ -13,18 +13,15 @@
 #include <string>
 
 #include "plant/robot_model.h"
+#include "lib/format.h"
 
 namespace gaitlab {
 namespace test_util {
 
 constexpr double kGravity = 9.81;  // m/s^2, the SimParams default (issue 2 §3)
 
-inline std::string Num(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
+// Numbers in generated URDFs: 17 significant digits, so the model reads back the exact double.
+inline std::string Num(double x) { return FormatNumber(x, 17); }
 
 /// A single floating ball: solid sphere of `mass` kg and `radius` m, one contact sphere at the
 /// link origin (which is also its centre of mass).
