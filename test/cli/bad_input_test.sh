@@ -14,12 +14,20 @@ result() {  # PASS|FAIL NAME: prints and counts one check
   if [ "$1" = PASS ]; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
 }
 
+# limited CMD...: runs CMD with at most 4 GB of memory. Under AddressSanitizer (scripts/sanitize.sh),
+# which reserves terabytes of address space for its shadow, the cap is on the resident size instead.
+if ldd "$G" 2>/dev/null | grep -q libasan; then
+  limited() { ASAN_OPTIONS="${ASAN_OPTIONS:-}:hard_rss_limit_mb=4000" "$@"; }
+else
+  limited() { (ulimit -v 4000000; "$@"); }
+fi
+
 # expect_error NAME PATTERN CMD...: rc in [1, 127], one stderr line matching PATTERN, within 20 s
 # and 4 GB of memory.
 expect_error() {
   local name=$1 pat=$2
   shift 2
-  (ulimit -v 4000000; timeout 20 "$@") >"$T/out" 2>"$T/err"
+  limited timeout 20 "$@" >"$T/out" 2>"$T/err"
   local rc=$?
   if [ $rc -ne 0 ] && [ $rc -lt 124 ] && [ "$(wc -l <"$T/err")" -eq 1 ] && grep -q -- "$pat" "$T/err"; then
     result PASS "$name"
@@ -46,7 +54,7 @@ open(f"{t}/chain.urdf", "w").write('<robot name="chain">\n' + links + "</robot>\
 PY
 expect_error "50,000 nested elements" "nest deeper" "$G" info --urdf "$T/nested.urdf"
 # A valid 20,000-link chain: loads (info prints it) well within the time limit.
-if (ulimit -v 4000000; timeout 20 "$G" info --urdf "$T/chain.urdf" --json) >"$T/chain.json" 2>"$T/err" &&
+if limited timeout 20 "$G" info --urdf "$T/chain.urdf" --json >"$T/chain.json" 2>"$T/err" &&
    python3 -c "import json; d=json.load(open('$T/chain.json')); assert len(d['joints'])==20000"; then
   result PASS "20,000-link chain loads"; else result FAIL "20,000-link chain loads ($(head -c 300 "$T/err"))"; fi
 
