@@ -15,7 +15,7 @@ namespace {
 // The semi-explicit Euler step's stability measure (header notes) at step h: the larger of the
 // normal and tangential contact oscillators' (a + b/2) / 2, 1 at the stability bound.
 double StabilityCriterion(const RobotMeasures& m, const ContactParams& c, const LimitParams& limits, double radius,
-                          double h) {
+                          double h, bool implicit_contact) {
   const double F = m.foot_load;
   const double depth = std::pow(3 * F / (4 * c.stiffness * std::sqrt(radius)), 2.0 / 3.0);
   const double normal_damping = 1.5 * c.dissipation * F;
@@ -24,7 +24,9 @@ double StabilityCriterion(const RobotMeasures& m, const ContactParams& c, const 
   const double tangential_damping = tangential_stiffness * c.tangential_time;
   const double ms = m.lightest_segment;
   auto measure = [&](double damping, double stiffness) {
-    return (h * damping / ms + h * h * stiffness / ms / 2) / 2;
+    const double a = h * damping / ms, b = h * h * stiffness / ms;
+    // Explicit: stable iff a < 2 and a + b/2 < 2; linearly implicit contact: always.
+    return implicit_contact ? 0.0 : (a + b / 2) / 2;
   };
   // The knee in its compliant limit stop: the shank's moment about the knee against the stop.
   const double ki = m.lightest_segment * m.shank_length * m.shank_length;
@@ -156,12 +158,15 @@ RobotDefaults DeriveDefaults(const RobotModel& model, const Legs& legs, const Pl
   p.limits.stop_stiffness = r3(base.limits.stop_stiffness * mu * lambda);
   p.limits.stop_damping = r3(base.limits.stop_damping * mu * lambda * time);
   // The stable step: halve the default step until the criterion holds (at most 2^-8).
+  const bool implicit = p.sim.implicit_contact && p.contact.model == "elastic_anchor" &&
+                        FindIntegrator(p.sim.integrator)->kind == IntegratorKind::kSemiExplicitEuler;
   if (p.sim.IsFixedStep()) {
     double h = p.sim.step;
-    for (int k = 0; k < 8 && StabilityCriterion(m, p.contact, p.limits, radius, h) > kStabilityLimit; ++k) h /= 2;
+    for (int k = 0; k < 8 && StabilityCriterion(m, p.contact, p.limits, radius, h, implicit) > kStabilityLimit; ++k)
+      h /= 2;
     p.sim.step = h;
   }
-  d.stability = StabilityCriterion(m, p.contact, p.limits, radius, p.sim.step);
+  d.stability = StabilityCriterion(m, p.contact, p.limits, radius, p.sim.step, implicit);
   return d;
 }
 

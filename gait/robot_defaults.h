@@ -57,7 +57,8 @@
 //                stop_damping + the URDF damping).  m_seg is the apparent mass of the lightest shank at its foot
 //                (moment of inertia about the knee over the knee-to-foot distance squared).
 //                HyQ (0.225 kg): 0.74 at 0.5 ms, 1.38 at 1 ms, so 0.5 ms; ANYmal B (0.124 kg):
-//                1.19 at 1 ms, so 0.5 ms.
+//                1.19 at 1 ms, so 0.5 ms. With sim.implicit_contact the contact oscillators are
+//                stable at any step (plant.h) and only the knee stop counts.
 // Settings that are not gains (counts, shapes, dimensionless fractions) are not scaled.  Derived
 // controller constants are rounded to 3 significant figures (what `gaitlab info` prints is what
 // runs; HyQ's come out exactly as tuned).  The policy (foot path, Von Mises gain weights) is PI2's

@@ -42,8 +42,10 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   const Vec3 p_GC = p_GS - (s.radius - 0.5 * out.penetration) * n_G_;
   out.p_GC = p_GC;
   const Vec3 p_BC = body.findStationAtGroundPoint(state, p_GC);
+  out.p_BC = p_BC;
   const Vec3 v_GC = body.findStationVelocityInGround(state, p_BC);
   const double pen_rate = -(~n_G_ * v_GC);
+  out.velocity_G = v_GC;
   const double k = (4.0 / 3.0) * p_.stiffness * std::sqrt(s.radius);
   const ContactAnchor& a = Anchors(state)[i];
   const double f_el = k * std::pow(out.penetration, 1.5);
@@ -52,6 +54,7 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   if (fn <= 0) return out;  // separating faster than the dissipation allows: no pull
   out.in_contact = true;
   out.normal_force = fn;
+  out.normal_damping = c_n;
   const Vec3 v_t = v_GC - (~n_G_ * v_GC) * n_G_;
   out.slip_velocity_G = v_t;
 
@@ -72,6 +75,9 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   if (mag > cap) {
     f_t *= cap / mag;
     out.capped = true;
+  } else {
+    out.tangential_damping = c_t;
+    out.tangential_stiffness = a.active ? k_t : 0.0;
   }
   out.force_G = fn * n_G_ + f_t;
   return out;

@@ -15,8 +15,9 @@
 // mu_d * stick_length behind the contact point, against the slip direction; a sliding contact
 // whose slip speed falls below transition_velocity sticks again.  Unlike a regularised
 // Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and the tangential
-// stiffness is bounded, so explicit steps of 0.5 ms (the default sim.step) stay stable; at 1 ms
-// the contact damping of a light shank chatters and diverges (README, benchmark table).
+// stiffness is bounded. The damping terms (normal 1.5 c k d^1.5, tangential c_t) are what limits
+// an explicit step: on a light shank an explicit 1 ms step goes unstable at touch-down, so the
+// plant integrates them linearly implicitly (plant.h, ContactSample::normal_damping).
 #pragma once
 
 #include <vector>
@@ -43,6 +44,15 @@ struct ContactSample {
   bool in_contact = false;
   bool sliding = false;
   bool capped = false;        ///< the tangential force sits on the friction cone
+  /// The damping coefficients (N s/m): normal_damping = -dF_n/dv_n = 1.5 c k d^1.5 and
+  /// tangential_damping = c_t, zero on the friction cone. The tangential force scales with F_n,
+  /// so dF/dv = -(normal_damping / F_n) force_G n' - tangential_damping (I - n n'); read by the
+  /// implicit step (plant.h).
+  double normal_damping = 0;
+  double tangential_damping = 0;
+  double tangential_stiffness = 0;  ///< N/m, the anchor spring k_t (0 before the anchor exists or on the cone)
+  SimTK::Vec3 p_BC{0};        ///< contact point in the foot body's frame (m)
+  SimTK::Vec3 velocity_G{0};  ///< m/s, velocity of the contact point, in G
 };
 
 struct ContactSphere {

@@ -90,6 +90,9 @@ bool SimParams::IsValid(std::string* why) const {
   if (!(step >= control_period * 1e-6) || step > control_period * (1 + 1e-12))
     return Fail(why, "sim.step must be in [control_period / 1e6, control_period] s");
   if (!NonNegative(gravity)) return Fail(why, "sim.gravity must be >= 0");
+  if (!(inertia_refresh >= 0 && inertia_refresh <= 10)) return Fail(why, "sim.inertia_refresh must be in [0, 10] s");
+  if (touchdown_substeps < 1 || touchdown_substeps > 64) return Fail(why, "sim.touchdown_substeps must be in [1, 64]");
+  if (!(touchdown_time >= 0 && touchdown_time <= 1)) return Fail(why, "sim.touchdown_time must be in [0, 1] s");
   return true;
 }
 

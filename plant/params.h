@@ -6,15 +6,16 @@
 //   a sphere of radius R under load F is d = (3F / (4 E* sqrt(R)))^(2/3). HyQ (84.8 kg, feet
 //   R = 0.02175 m, ~208 N per foot standing) at the default E* = 1e7 Pa: d = 2.3 mm.
 //   Stiffer ground shortens the contact time constant; with the default fixed 0.5 ms step keep
-//   E* <= ~5e7 Pa for HyQ-sized robots, or lower sim.step.
+//   E* <= ~5e7 Pa for HyQ-sized robots, or lower sim.step (or integrate the contact implicitly).
 // * Bounces too lively: raise contact.dissipation (Hunt-Crossley c, s/m; restitution ~ 1 - c v).
 // * Feet creep while they should stick: lower contact.stick_length (the elastic anchor's
 //   deflection at full friction is mu * stick_length). Feet chatter: raise it or
 //   contact.tangential_time.
-// * Simulation slow: the default (semi_explicit_euler, sim.step = 0.5 ms) is the fastest
-//   configuration that stays stable through touch-downs; sim.step = 1 ms doubles the speed
-//   but lets a light shank chatter (see plant.h). Error-controlled integrators (rk3, rkm) are
-//   for accuracy checks.
+// * Simulation slow: the default (semi_explicit_euler, sim.step = 0.5 ms, explicit contact)
+//   takes two dynamics evaluations per 1 ms control tick; at 1 ms a light shank's explicit
+//   contact damping goes unstable. `--set sim.implicit_contact=true --set sim.step=0.001`
+//   integrates the contact linearly implicitly at about one evaluation per tick (plant.h;
+//   `gaitlab bench` compares both). Error-controlled integrators (rk3, rkm) are for accuracy checks.
 #pragma once
 
 #include <cmath>
@@ -114,6 +115,10 @@ struct SimParams {
   std::string integrator = "semi_explicit_euler";
   double accuracy = 1.0e-3;
   double step = 0.5e-3;
+  bool implicit_contact = false;
+  double inertia_refresh = 0.01;
+  int touchdown_substeps = 2;
+  double touchdown_time = 0.005;
   double gravity = 9.81;
   template <class V>
   void VisitFields(V& v) {
@@ -124,6 +129,15 @@ struct SimParams {
     v("accuracy", accuracy, "relative accuracy of error-controlled integrators");
     v("step", step,
       "s, fixed step of fixed-step integrators (<= control_period); for error-controlled ones the largest step");
+    v("implicit_contact", implicit_contact,
+      "semi_explicit_euler only: the foot contact forces (Hertz, friction anchor, their damping) are integrated "
+      "linearly implicitly with the feet's apparent inertia J M^-1 J' (plant.h), stable at sim.step = 1 ms");
+    v("inertia_refresh", inertia_refresh,
+      "s, how long the feet's apparent inertia of the implicit contact is reused before it is recomputed "
+      "(a foot that touches down recomputes it at once)");
+    v("touchdown_substeps", touchdown_substeps,
+      "implicit_contact only: steps per control tick while a foot touches down (the Hertz impact; plant.h)");
+    v("touchdown_time", touchdown_time, "s, how long after a foot's first contact its ticks count as touch-down");
     v("gravity", gravity, "m/s^2, gravity magnitude along -z");
   }
   bool IsValid(std::string* why) const;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
+
 namespace gaitlab {
 
 using SimTK::Matrix;
@@ -109,6 +111,31 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
 
 }  // namespace
 
+// The implicit contact's reused quantities, for the feet `feet` in contact at the last refresh:
+// J (3m x nu, rows of the contact points' station Jacobians), G = M^-1 J' (nu x 3m) and
+// W = J G (3m x 3m). Fixed-capacity matrices: no allocation per step.
+struct Plant::Implicit {
+  static constexpr int kMaxRows = 3 * 8;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, Eigen::Dynamic>;
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, kMaxRows>;
+  using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
+  std::vector<int> feet;      ///< foot indices, in order
+  std::vector<int> slot;      ///< per foot: its block in W, or -1
+  Eigen::MatrixXd J;          ///< 3m x nu
+  Eigen::MatrixXd G;          ///< nu x 3m
+  Small W;
+  double time = -SimTK::Infinity;
+  long refreshes = 0;
+  // Per-step scratch.
+  std::vector<ContactSample> samples;
+  std::vector<int> active;
+  Small A;
+  SmallVec rhs, dv;
+  SimTK::Vector f, col, udot_corr;
+};
+
+Plant::~Plant() = default;
+
 Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
     : model_(std::move(model)), params_(params), matter_(system_), forces_(system_) {
   RequireValid(params_.contact);
@@ -117,7 +144,7 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   RequireValid(params_.sim);
   Require(model_ && !model_->bodies.empty(), "plant: empty robot model");
 
-  SimTK::Force::Gravity(forces_, matter_, -SimTK::ZAxis, params_.sim.gravity);
+  gravity_ = SimTK::Force::Gravity(forces_, matter_, -SimTK::ZAxis, params_.sim.gravity);
 
   mobods_.resize(model_->bodies.size());
   for (size_t i = 0; i < model_->bodies.size(); ++i) {
@@ -177,8 +204,17 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
     joint_forces_[j].q = int(mb.getFirstQIndex(state_));
   }
   applied_tau_ = Vector(NumJoints(), 0.0);
+  if (model_->bodies[0].type == JointType::kFree && !matter_.getUseEulerAngles(state_))
+    base_quaternion_ = int(matter_.getMobilizedBody(mobods_[0]).getFirstQIndex(state_));
   if (FindIntegrator(params_.sim.integrator)->kind != IntegratorKind::kSemiExplicitEuler)
     integ_ = MakeIntegrator(system_, params_.sim);
+  else if (params_.sim.implicit_contact && params_.contact.model == "elastic_anchor") {
+    Require(NumFeet() <= 8, model_->source + ": the implicit contact damping handles at most 8 feet");
+    implicit_ = std::make_unique<Implicit>();
+    implicit_->slot.assign(NumFeet(), -1);
+    implicit_->samples.resize(NumFeet());
+  }
+  touch_time_.assign(NumFeet(), SimTK::NaN);
   StateChanged();
 }
 
@@ -234,6 +270,8 @@ void Plant::StateChanged() {
   }
   integ_ready_ = false;
   contact_->ResetAnchors(state_);
+  if (implicit_) implicit_->time = -SimTK::Infinity;
+  std::fill(touch_time_.begin(), touch_time_.end(), SimTK::NaN);
 }
 
 void Plant::ResetTime() {
@@ -352,9 +390,10 @@ StepResult Plant::Step(const Vector& tau) {
 StepResult Plant::StepOwn() {
   SimTK::State& s = state_;
   SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
-  const int n = std::max(1, int(std::llround(params_.sim.control_period / params_.sim.step)));
-  const double h = params_.sim.control_period / n;
+  int n = std::max(1, int(std::llround(params_.sim.control_period / params_.sim.step)));
   try {
+    if (implicit_ && params_.sim.touchdown_substeps > 1 && TouchingDown()) n *= params_.sim.touchdown_substeps;
+    const double h = params_.sim.control_period / n;
     for (int i = 0; i < n; ++i) {
       system_.realize(s, Stage::Velocity);
       contact_->UpdateAnchors(s);
@@ -363,12 +402,18 @@ StepResult Plant::StepOwn() {
       system_.realize(s, Stage::Dynamics);
       matter_.calcAccelerationIgnoringConstraints(s, system_.getMobilityForces(s, Stage::Dynamics),
                                                   system_.getRigidBodyForces(s, Stage::Dynamics), udot_, A_GB_);
+      if (implicit_) ImplicitContact(s, h);
       s.updU() += h * udot_;
       matter_.multiplyByN(s, false, s.getU(), qdot_);
       s.updQ() += h * qdot_;
       s.updTime() += h;
-      system_.realize(s, Stage::Time);
-      matter_.normalizeQuaternions(s);
+      if (base_quaternion_ >= 0) {
+        // The free base's quaternion back onto the unit sphere (what normalizeQuaternions does
+        // for this model, without its extra Position realization: measured 44k instructions).
+        double* q = &s.updQ()[base_quaternion_];
+        const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int c = 0; c < 4; ++c) q[c] /= norm;
+      }
     }
   } catch (const std::exception& e) {
     return {StepStatus::kIntegratorFailed,
@@ -376,6 +421,140 @@ StepResult Plant::StepOwn() {
   }
   own_steps_ += n;
   return CheckFinite(s);
+}
+
+// Whether this tick holds a touch-down: a foot that will reach the ground within the tick at its
+// current normal speed, or one that touched it less than sim.touchdown_time ago.
+bool Plant::TouchingDown() {
+  SimTK::State& s = state_;
+  system_.realize(s, Stage::Velocity);
+  bool out = false;
+  for (int f = 0; f < NumFeet(); ++f) {
+    const ContactSphere& sp = contact_->Sphere(f);
+    const SimTK::MobilizedBody& b = matter_.getMobilizedBody(sp.body);
+    const double clearance = contact_->HeightAbove(b.findStationLocationInGround(s, sp.p_BS)) - sp.radius;
+    if (clearance <= 0) {
+      if (std::isnan(touch_time_[f])) touch_time_[f] = s.getTime();
+      out = out || s.getTime() - touch_time_[f] < params_.sim.touchdown_time;
+    } else {
+      touch_time_[f] = SimTK::NaN;
+      const double approach = -(~contact_->Normal() * b.findStationVelocityInGround(s, sp.p_BS));
+      out = out || clearance < approach * params_.sim.control_period;
+    }
+  }
+  return out;
+}
+
+// The linearly implicit contact (plant.h notes): adds M^-1 J' dF to udot_, so that u + h udot_
+// is the step with the contact forces at the end-of-step velocity and position.
+void Plant::ImplicitContact(const SimTK::State& s, double h) {
+  Implicit& im = *implicit_;
+  const int nf = NumFeet();
+  im.active.clear();
+  bool refresh = s.getTime() - im.time >= params_.sim.inertia_refresh - 1e-12;
+  for (int i = 0; i < nf; ++i) {
+    im.samples[i] = contact_->Sample(s, i);
+    const ContactSample& c = im.samples[i];
+    if (!c.in_contact) {
+      im.slot[i] = -1;  // a foot that left contact refreshes W when it touches down again
+      continue;
+    }
+    im.active.push_back(i);
+    refresh = refresh || im.slot[i] < 0;
+  }
+  if (im.active.empty()) return;
+  const int nu = s.getNU();
+  if (refresh) {
+    // W for the feet in contact now: 3 rows of J per foot (J' e_k), G = M^-1 J'.
+    im.feet = im.active;
+    std::fill(im.slot.begin(), im.slot.end(), -1);
+    const int m = int(im.feet.size());
+    im.J.resize(3 * m, nu);
+    im.G.resize(nu, 3 * m);
+    for (int k = 0; k < m; ++k) {
+      const int foot = im.feet[k];
+      im.slot[foot] = k;
+      const ContactSample& c = im.samples[foot];
+      for (int a = 0; a < 3; ++a) {
+        Vec3 e(0);
+        e[a] = 1;
+        matter_.multiplyByStationJacobianTranspose(s, contact_->Sphere(foot).body, c.p_BC, e, im.f);
+        matter_.multiplyByMInv(s, im.f, im.col);
+        const double* f = &im.f[0];
+        const double* col = &im.col[0];
+        for (int r = 0; r < nu; ++r) {
+          im.J(3 * k + a, r) = f[r];
+          im.G(r, 3 * k + a) = col[r];
+        }
+      }
+    }
+    im.W = im.J * im.G;
+    im.time = s.getTime();
+    ++im.refreshes;
+  }
+  // (I + h W D) dv = h J udot - h W KV over the active feet, then dF = -KV - D dv within the
+  // force law.
+  const int m = int(im.active.size());
+  Eigen::Map<Eigen::VectorXd> udot(&udot_[0], nu);  // a SimTK Vector of its own is contiguous
+  const SimTK::UnitVec3& n = contact_->Normal();
+  const SimTK::Mat33 tt = SimTK::Mat33(1) - SimTK::Vec3(n) * ~SimTK::Vec3(n);
+  im.A.resize(3 * m, 3 * m);
+  im.rhs.resize(3 * m);
+  SimTK::Mat33 D[Implicit::kMaxRows / 3];
+  Vec3 KV[Implicit::kMaxRows / 3];
+  for (int k = 0; k < m; ++k) {
+    const int foot = im.active[k];
+    const ContactSample& c = im.samples[foot];
+    // The tangential force scales with F_n (k_t = F_n / stick_length, the cap mu F_n), so the
+    // normal damping acts on the whole force: dF/dv = -(c_n / F_n) F n' - c_t (I - n n').
+    D[k] = (c.normal_damping / c.normal_force) * c.force_G * ~SimTK::Vec3(n) + c.tangential_damping * tt;
+    // J udot with the reused J rows (the station moves little between refreshes).
+    const int sk = im.slot[foot];
+    for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = h * im.J.row(3 * sk + a).dot(udot);
+    // The stiffness too, at the end-of-step position x + h v+: the anchor spring is stretched by
+    // h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force grows with the penetration,
+    // dF_n/dd = 1.5 F_n / d, carrying the tangential force with it (dF = -(1.5 / d) F n' h v+).
+    // The Hertz slope is taken at no less than 2% of the radius: at the first touch d -> 0 and
+    // the tangent would overshoot. So dF = -KV - D dv with KV = K h v, D += h K.
+    const double kn = 1.5 / std::max(c.penetration, 0.02 * contact_->Sphere(foot).radius);
+    const SimTK::Mat33 K = kn * c.force_G * ~SimTK::Vec3(n) + c.tangential_stiffness * tt;
+    D[k] += h * K;
+    KV[k] = h * (K * c.velocity_G);
+  }
+  for (int k = 0; k < m; ++k) {
+    const int sk = im.slot[im.active[k]];
+    for (int l = 0; l < m; ++l) {
+      const int sl = im.slot[im.active[l]];
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          double w_d = 0;  // (W D)_{ab} of block (k, l)
+          for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
+          im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + h * w_d;
+        }
+    }
+  }
+  for (int k = 0; k < m; ++k)
+    for (int l = 0; l < m; ++l)
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c)
+          im.rhs(3 * k + a) -= h * im.W(3 * im.slot[im.active[k]] + a, 3 * im.slot[im.active[l]] + c) * KV[l][c];
+  im.dv = im.A.partialPivLu().solve(im.rhs);
+  for (int k = 0; k < m; ++k) {
+    const int foot = im.active[k];
+    const ContactSample& c = im.samples[foot];
+    const Vec3 dv(im.dv(3 * k), im.dv(3 * k + 1), im.dv(3 * k + 2));
+    const Vec3 dF = -(D[k] * dv) - KV[k];
+    // Within the force law: no pull, and the tangential force inside the friction cone.
+    const double fn0 = c.normal_force;
+    const double dfn = std::max(~n * dF, -fn0);
+    const Vec3 ft0 = c.force_G - fn0 * n;
+    Vec3 ft1 = ft0 + (dF - (~n * dF) * n);
+    const double cap = (c.sliding ? params_.contact.dynamic_friction : params_.contact.static_friction) * (fn0 + dfn);
+    const double mag = ft1.norm();
+    if (mag > cap) ft1 *= cap / mag;
+    const Vec3 df = dfn * n + (ft1 - ft0);
+    udot += im.G.middleCols<3>(3 * im.slot[foot]) * Eigen::Vector3d(df[0], df[1], df[2]);
+  }
 }
 
 StepResult Plant::CheckFinite(const SimTK::State& s) const {
@@ -415,6 +594,7 @@ long Plant::NumSteps() const {
   if (!integ_) return own_steps_;
   return steps_before_ + (integ_ready_ ? integ_->getNumStepsTaken() : 0);
 }
+long Plant::NumInertiaRefreshes() const { return implicit_ ? implicit_->refreshes : 0; }
 long Plant::NumEvaluations() const {
   if (!integ_) return own_steps_;  // one realization to Acceleration per step
   return evals_before_ + (integ_ready_ ? integ_->getNumRealizations() : 0);
@@ -440,14 +620,16 @@ Rpy Plant::BaseRpy() const {
 }
 
 Vector Plant::JointPositions() const {
+  const Vector& q_all = State().getQ();
   Vector q(NumJoints());
-  for (int j = 0; j < NumJoints(); ++j) q[j] = Body(joint_bodies_[j]).getOneQ(State(), 0);
+  for (int j = 0; j < NumJoints(); ++j) q[j] = q_all[joint_forces_[j].q];
   return q;
 }
 
 Vector Plant::JointVelocities() const {
+  const Vector& u_all = State().getU();
   Vector u(NumJoints());
-  for (int j = 0; j < NumJoints(); ++j) u[j] = Body(joint_bodies_[j]).getOneU(State(), 0);
+  for (int j = 0; j < NumJoints(); ++j) u[j] = u_all[joint_u_[j]];
   return u;
 }
 
@@ -486,22 +668,32 @@ Matrix Plant::MassMatrix() const {
 SimTK::Vector_<SpatialVec> Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
   Require(foot_forces.empty() || int(foot_forces.size()) == NumFeet(),
           "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")");
-  const SimTK::State& s = State();
-  SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
-  const Vec3 g(0, 0, -params_.sim.gravity);
-  for (size_t i = 0; i < mobods_.size(); ++i) {
-    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(mobods_[i]);
-    const BodySpec& b = model_->bodies[i];
-    const Vec3 r = mb.getBodyRotation(s) * b.com_B;
-    F[mobods_[i]] += SpatialVec(r % (b.mass * g), b.mass * g);
-  }
-  for (size_t f = 0; f < foot_forces.size(); ++f) {
-    const ContactSphere& cs = contact_->Sphere(int(f));
-    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(cs.body);
-    const Vec3 r = mb.getBodyRotation(s) * cs.p_BS;
-    F[cs.body] += SpatialVec(r % foot_forces[f], foot_forces[f]);
-  }
+  // Simbody's gravity element keeps its body forces cached per configuration.
+  system_.realize(State(), Stage::Position);
+  SimTK::Vector_<SpatialVec> F = gravity_.getBodyForces(State());
+  if (!foot_forces.empty()) AddFootForces(foot_forces, &F);
   return F;
+}
+
+void Plant::AddFootForces(const std::vector<Vec3>& foot_forces, SimTK::Vector_<SpatialVec>* F) const {
+  const SimTK::State& s = State();
+  for (size_t f = 0; f < foot_forces.size(); ++f) {
+    if (foot_forces[f] == Vec3(0)) continue;
+    const ContactSphere& cs = contact_->Sphere(int(f));
+    const Vec3 r = matter_.getMobilizedBody(cs.body).getBodyRotation(s) * cs.p_BS;
+    (*F)[cs.body] += SpatialVec(r % foot_forces[f], foot_forces[f]);
+  }
+}
+
+Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) const {
+  Require(int(foot_forces.size()) == NumFeet(),
+          "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")");
+  system_.realize(State(), Stage::Position);
+  SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+  AddFootForces(foot_forces, &F);
+  Vector tau;
+  matter_.multiplyBySystemJacobianTranspose(State(), F, tau);
+  return tau;
 }
 
 Vector Plant::BiasForces() const { return InverseDynamics(Vector(NumMobilities(), 0.0)); }

@@ -6,13 +6,34 @@
 // parallel with no shared mutable state. The RobotModel is shared (const).
 //
 // Choosing the integrator (sim.integrator): the default is gaitlab's own fixed-step
-// semi-explicit Euler with sim.step = 0.5 ms (two dynamics evaluations per 1 ms tick). The
-// friction model has bounded stiffness (contact.h), so this step is stable and matches the
-// error-controlled solutions in foot slip (`gaitlab bench`; figures in the README); at 1 ms
-// the explicit contact damping of a light shank (~0.2 kg effective mass) sits on the edge of
-// stability and the foot chatters. Use "rkm" (Runge-Kutta-Merson, error-controlled,
-// sim.accuracy) for reference solutions; "cpodes" restarts at every torque change and is slow
-// under 1 kHz control. The Simbody integrators are stepped through SimTK::Integrator.
+// semi-explicit Euler at sim.step = 0.5 ms (two dynamics evaluations per 1 ms control tick),
+// every force explicit. At 1 ms the explicit contact damping of a light shank (~0.2 kg at its
+// foot) leaves the stable range at touch-down and the run diverges.
+//
+// sim.implicit_contact (with sim.step = 1 ms) integrates the foot contact forces linearly
+// implicitly, at about one evaluation per tick:
+//
+//   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -K h v+ - D (v+ - v), clamped to the force law,
+//
+// J stacking the station Jacobians of the contact points in contact, v = J u their velocities,
+// D the damping (ContactSample::normal_damping / tangential_damping, with the tangential force
+// carried along by F_n) and K the stiffness (Hertz slope 1.5 F_n / d, anchor spring k_t): the
+// contact force is the one at the end-of-step velocity and (to first order) position. On the
+// feet, (I + h W D') dv = h J udot - h W K h v with W = J M^-1 J' their apparent inverse inertia
+// and D' = D + h K: a contact mode then decays by 1 / (1 + h w d') per step whatever its size.
+// W, J and M^-1 J' come from Simbody's operators (multiplyByStationJacobianTranspose,
+// multiplyByMInv, 3 per foot in contact) and are reused for sim.inertia_refresh seconds, or
+// recomputed at once when a foot touches down. Damping alone implicit (stiffness explicit) was
+// stable too but left a ~100 Hz stance-leg jitter with the 1 kHz controller (HyQ at 0.5 m/s: CoT
+// 0.57 against rk3's 0.39); with the stiffness implicit as well the closed loop matches rk3.
+// A tick that holds a touch-down (a foot reaching the ground within it, or in its first
+// sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
+// resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal
+// force). In a trot that is ~5% of the ticks (`gaitlab bench` prints evaluations per tick).
+//
+// Use "rkm" (Runge-Kutta-Merson, error-controlled, sim.accuracy) for reference solutions;
+// "cpodes" restarts at every torque change and is slow under 1 kHz control. The Simbody
+// integrators are stepped through SimTK::Integrator.
 #pragma once
 
 #include <memory>
@@ -54,6 +75,7 @@ class Plant {
   };
 
   Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params);
+  ~Plant();
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
@@ -95,6 +117,8 @@ class Plant {
   /// Integrator steps taken and dynamics evaluations (realizations) since construction.
   long NumSteps() const;
   long NumEvaluations() const;
+  /// Recomputations of the feet's apparent inertia by the implicit contact (sim.implicit_contact).
+  long NumInertiaRefreshes() const;
 
   // ---- queries (current state) ----
   SimTK::Transform BasePose() const;
@@ -120,6 +144,9 @@ class Plant {
   /// at the sphere centres) and gravity; no contact model, stops or damping.
   SimTK::Vector InverseDynamics(const SimTK::Vector& udot,
                                 const std::vector<SimTK::Vec3>& foot_forces = {}) const;
+  /// The generalized forces J' f (nu) of forces on the feet (N, in G, one per foot, applied at
+  /// the sphere centres): one Simbody multiplyBySystemJacobianTranspose.
+  SimTK::Vector FootForcesToGeneralized(const std::vector<SimTK::Vec3>& foot_forces) const;
   /// udot from generalized forces tau (nu), gravity and the given foot forces only.
   SimTK::Vector ForwardDynamics(const SimTK::Vector& tau,
                                 const std::vector<SimTK::Vec3>& foot_forces = {}) const;
@@ -141,15 +168,20 @@ class Plant {
   void Realize(SimTK::Stage stage) const { system_.realize(state_, stage); }
   void StateChanged();
   StepResult StepOwn();
+  /// The implicit contact's change of udot_ in state s for a step h (notes at the top).
+  void ImplicitContact(const SimTK::State& s, double h);
+  bool TouchingDown();
   void AddSimbodyContact(const std::vector<ContactSphere>& spheres);
   StepResult CheckFinite(const SimTK::State& s) const;
   SimTK::Vector_<SimTK::SpatialVec> GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
+  void AddFootForces(const std::vector<SimTK::Vec3>& foot_forces, SimTK::Vector_<SimTK::SpatialVec>* F) const;
 
   std::shared_ptr<const RobotModel> model_;
   PlantParams params_;
   SimTK::MultibodySystem system_;
   SimTK::SimbodyMatterSubsystem matter_;
   SimTK::GeneralForceSubsystem forces_;
+  SimTK::Force::Gravity gravity_;
   std::vector<SimTK::MobilizedBodyIndex> mobods_;  ///< per RobotModel body
   std::vector<int> joint_bodies_;                   ///< RobotModel body index per joint
   std::vector<int> joint_u_;
@@ -169,6 +201,10 @@ class Plant {
   SimTK::Vector qdot_, udot_;
   SimTK::Vector_<SimTK::SpatialVec> A_GB_;
   long steps_before_ = 0, evals_before_ = 0;
+  struct Implicit;  ///< the implicit contact's reused apparent inertia (plant.cpp)
+  std::unique_ptr<Implicit> implicit_;
+  int base_quaternion_ = -1;  ///< q index of the free base's quaternion (-1: none)
+  std::vector<double> touch_time_;  ///< per foot: when its contact began (NaN in the air)
 };
 
 }  // namespace gaitlab

@@ -21,14 +21,19 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
     target(r) = tau0[r] + W_base[0][r];
     target(3 + r) = tau0[3 + r] + W_base[1][r];
   }
-  std::vector<SimTK::Matrix> J(feet.size());
   if (!feet.empty()) {
-    // Base rows: sum_i J_i,b^T f_i = target.
-    Eigen::MatrixXd A(nb, 3 * feet.size());
+    // Base rows: sum_i J_i,b^T f_i = target, with the free base's J_i,b^T f = [r_i x f; f]
+    // (r_i from the base origin to foot i; its mobilities are the angular and the linear
+    // velocity of the base origin, both in G).
+    const SimTK::Vec3 p_GB = plant.BasePose().p();
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nb, 3 * feet.size());
     for (size_t k = 0; k < feet.size(); ++k) {
-      J[k] = plant.FootJacobian(feet[k]);
-      for (int r = 0; r < nb; ++r)
-        for (int c = 0; c < 3; ++c) A(r, 3 * k + c) = J[k](c, r);
+      const SimTK::Vec3 r = plant.FootPosition(feet[k]) - p_GB;
+      const SimTK::Mat33 rx = SimTK::crossMat(r);
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) A(a, 3 * k + c) = rx(a, c);
+        A(3 + a, 3 * k + a) = 1;
+      }
     }
     const Eigen::VectorXd f = A.completeOrthogonalDecomposition().solve(target);
     out.base_residual = (A * f - target).norm();
@@ -36,15 +41,13 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
   } else {
     out.base_residual = target.norm();
   }
+  // Joint rows: tau = (M udot + h) - sum_i J_i^T f_i, the second term in one transpose pass.
+  const SimTK::Vector Jtf = feet.empty() ? SimTK::Vector(plant.NumMobilities(), 0.0)
+                                         : plant.FootForcesToGeneralized(out.foot_forces);
   out.joint_torques = SimTK::Vector(plant.NumJoints());
   for (int j = 0; j < plant.NumJoints(); ++j) {
     const int u = plant.JointU(j);
-    double t = tau0[u];
-    for (size_t k = 0; k < feet.size(); ++k) {
-      const SimTK::Vec3& f = out.foot_forces[feet[k]];
-      t -= J[k](0, u) * f[0] + J[k](1, u) * f[1] + J[k](2, u) * f[2];
-    }
-    out.joint_torques[j] = t;
+    out.joint_torques[j] = tau0[u] - Jtf[u];
   }
   return out;
 }

@@ -20,8 +20,8 @@ struct StaticStance {
 /// (minimum norm) whose generalized force on the base's rows is sum J_i,b^T f_i =
 /// (M udot + h)_b + W_base, i.e. they move the base with udot and push it in addition with the
 /// wrench `W_base` (moment about the base origin, force; both in G), and the joint torques
-/// that then follow. Evaluated at the plant's current state (one InverseDynamics pass and one
-/// foot Jacobian per stance foot).
+/// that then follow. Evaluated at the plant's current state: one InverseDynamics pass, the base
+/// rows from the feet's positions ([r x f; f]) and one Jacobian-transpose pass for the joints.
 StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
                                  const SimTK::SpatialVec& W_base = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
 

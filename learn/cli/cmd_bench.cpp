@@ -1,7 +1,15 @@
-// gaitlab bench: plant real-time factor, standing and with a trot pattern.
+// gaitlab bench: real-time factors of the plant (standing, trot pattern) and of the closed-loop
+// trot (`simulate`'s loop), for the configuration given and for the implicit 1 ms contact
+// (plant.h), from one invocation so that their ratio is measured on the same machine state.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
+#include "gait/robot_defaults.h"
+#include "gait/trot_sim.h"
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
 #include "plant/bench.h"
@@ -16,60 +24,155 @@ Json ToJson(const BenchFigures& b) {
           {"mean_stance_slip", b.mean_stance_slip}, {"stance_phases", b.stance_phases},
           {"fell", b.fell},                   {"status", StepStatusName(b.status.status)}};
 }
+
+double Median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  std::sort(x.begin(), x.end());
+  const size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+// One configuration's runs: every repeat of the three cases, and their medians.
+struct Case {
+  std::string name;
+  PlantParams params;
+  std::vector<double> stand, pattern, loop;
+  BenchFigures last_stand, last_pattern;
+  TrotSummary last_loop;
+};
 }  // namespace
 
 void RegisterBench(CLI::App& root) {
   struct Args : RobotArgs {
     double duration = 5.0;
+    double speed = -1;
+    int repeats = 5;
+    bool no_implicit = false;
     std::vector<std::string> integrators;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = root.add_subcommand("bench", "plant speed: real-time factor standing and trot pattern (2 Hz)");
+  CLI::App* cmd = root.add_subcommand(
+      "bench", "speed: plant standing and trot pattern, closed-loop trot; the given and the implicit 1 ms contact");
   args->AddTo(cmd, false);
   cmd->add_option("--duration", args->duration, "simulated seconds per case")->capture_default_str()->check(CLI::Range(0.1, 1e4));
-  cmd->add_option("--compare", args->integrators, "also run these integrators (comma list of " + IntegratorNames(",") + ")")
+  cmd->add_option("--speed", args->speed,
+                  "closed-loop trot speed, m/s (default: the robot's speed at HyQ's Froude number at 1 m/s)")
+      ->check(CLI::Range(0.0, 3.0));
+  cmd->add_option("--repeats", args->repeats, "runs of every case (interleaved); medians are printed")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_flag("--no-implicit", args->no_implicit, "only the given configuration (no implicit 1 ms row)");
+  cmd->add_option("--compare", args->integrators,
+                  "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") + ")")
       ->delimiter(',');
   cmd->callback([args] {
     auto model = args->LoadModel();
-    const PlantParams base = args->LoadParams();
+    const Legs legs(*model);
+    const RobotDefaults defaults = DeriveDefaults(*model, legs);
+    const PlantParams base = args->LoadParams(nullptr, defaults.plant);
+    const double speed = args->speed >= 0 ? args->speed : std::sqrt(defaults.measures.hip_height / kRefHipHeight);
 #ifdef GAITLAB_RELEASE_BUILD
     const char* build = "Release";
 #else
     const char* build = "Debug";
 #endif
-    auto run = [&](const PlantParams& p) {
-      const BenchFigures stand = BenchStand(model, p, args->duration);
-      const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
-      Json j;
-      j["integrator"] = p.sim.integrator;
-      j["step"] = p.sim.step;
-      j["accuracy"] = p.sim.accuracy;
-      j["stand_rtf"] = stand.rtf;
-      j["trot_pattern_rtf"] = trot.rtf;
-      j["stand"] = ToJson(stand);
-      j["trot_pattern"] = ToJson(trot);
-      if (!args->json)
-        std::printf("%-22s stand_rtf %7.2f  trot_pattern_rtf %7.2f  steps/s %8.0f  evals/tick %5.2f  "
-                    "slip max %.2f mm mean %.2f mm%s\n",
-                    p.sim.integrator.c_str(), stand.rtf, trot.rtf, trot.steps_per_second, trot.evals_per_tick,
-                    1e3 * trot.max_stance_slip, 1e3 * trot.mean_stance_slip,
-                    trot.status.ok() ? (trot.fell ? "  FELL" : "") : ("  " + trot.status.message).c_str());
-      return j;
-    };
-    Json out = run(base);
+    for (const std::string& name : args->integrators) {  // before any run: a bad name fails at once
+      PlantParams p = base;
+      p.sim.integrator = name;
+      RequireValid(p.sim, "--compare");
+    }
+    std::vector<Case> cases;
+    cases.push_back({"given", base, {}, {}, {}, {}, {}, {}});
+    if (!args->no_implicit) {
+      PlantParams p = base;
+      p.sim.integrator = "semi_explicit_euler";
+      p.sim.implicit_contact = true;
+      p.sim.step = p.sim.control_period;
+      cases.push_back({"implicit_1ms", p, {}, {}, {}, {}, {}, {}});
+    }
+    const TrotPolicy policy = DefaultTrotPolicy(*model, legs, speed);
+    TrotRunOptions opt;
+    opt.duration = args->duration;
+    for (int r = 0; r < args->repeats; ++r) {
+      for (Case& c : cases) {  // interleaved, so that drifts of the machine hit both alike
+        c.last_stand = BenchStand(model, c.params, args->duration);
+        c.stand.push_back(c.last_stand.rtf);
+        c.last_pattern = BenchTrotPattern(model, c.params, args->duration);
+        c.pattern.push_back(c.last_pattern.rtf);
+        c.last_loop = RunTrot(model, c.params, policy, defaults.trot, opt);
+        c.loop.push_back(c.last_loop.rtf);
+      }
+      if (!args->json) std::fprintf(stderr, "\rbench: repeat %d of %d done", r + 1, args->repeats);
+    }
+    if (!args->json) std::fprintf(stderr, "\n");
+    Json out;
     out["robot"] = model->name;
     out["build_type"] = build;
+    out["repeats"] = args->repeats;
+    out["duration"] = args->duration;
+    out["trot_speed"] = speed;
     out["contact"] = gaitlab::ToJson(base.contact);
+    Json rows = Json::array();
+    for (const Case& c : cases) {
+      const BenchFigures& b = c.last_pattern;
+      const TrotSummary& s = c.last_loop;
+      Json j;
+      j["name"] = c.name;
+      j["integrator"] = c.params.sim.integrator;
+      j["step"] = c.params.sim.step;
+      j["implicit_contact"] = c.params.sim.implicit_contact;
+      j["stand_rtf"] = Median(c.stand);
+      j["trot_pattern_rtf"] = Median(c.pattern);
+      j["closed_loop_rtf"] = Median(c.loop);
+      j["stand_rtf_runs"] = c.stand;
+      j["trot_pattern_rtf_runs"] = c.pattern;
+      j["closed_loop_rtf_runs"] = c.loop;
+      j["stand"] = ToJson(c.last_stand);
+      j["trot_pattern"] = ToJson(b);
+      j["closed_loop"] = {{"speed_error", s.speed_error}, {"cot", s.cot}, {"max_roll", s.max_roll},
+                          {"max_pitch", s.max_pitch}, {"fell", s.fell}, {"status", StepStatusName(s.status)}};
+      rows.push_back(j);
+      if (!args->json)
+        std::printf("%-13s %-20s step %.2g ms  stand_rtf %6.2f  trot_pattern_rtf %6.2f  closed_loop_rtf %6.2f  "
+                    "evals/tick %4.2f  slip max %.2f mean %.2f mm  trot %.2f m/s: err %.1f%% CoT %.3f roll %.3f%s\n",
+                    c.name.c_str(), c.params.sim.integrator.c_str(), 1e3 * c.params.sim.step, Median(c.stand),
+                    Median(c.pattern), Median(c.loop), b.evals_per_tick, 1e3 * b.max_stance_slip,
+                    1e3 * b.mean_stance_slip, speed, 100 * s.speed_error, s.cot, s.max_roll,
+                    b.status.ok() && !s.fell ? (b.fell ? "  PATTERN FELL" : "") : "  FAILED");
+    }
+    out["configurations"] = rows;
+    if (cases.size() == 2) {
+      Json ratio;
+      ratio["stand"] = Median(cases[1].stand) / Median(cases[0].stand);
+      ratio["trot_pattern"] = Median(cases[1].pattern) / Median(cases[0].pattern);
+      ratio["closed_loop"] = Median(cases[1].loop) / Median(cases[0].loop);
+      out["implicit_over_given"] = ratio;
+      if (!args->json)
+        std::printf("implicit_1ms / given (medians of %d): stand %.2fx, trot pattern %.2fx, closed loop %.2fx\n",
+                    args->repeats, ratio["stand"].get<double>(), ratio["trot_pattern"].get<double>(),
+                    ratio["closed_loop"].get<double>());
+    }
     Json alts = Json::array();
     for (const std::string& name : args->integrators) {
       PlantParams p = base;
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
-      alts.push_back(run(p));
+      const BenchFigures stand = BenchStand(model, p, args->duration);
+      const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
+      Json j;
+      j["integrator"] = name;
+      j["stand_rtf"] = stand.rtf;
+      j["trot_pattern_rtf"] = trot.rtf;
+      j["trot_pattern"] = ToJson(trot);
+      alts.push_back(j);
+      if (!args->json)
+        std::printf("%-13s %-20s stand_rtf %6.2f  trot_pattern_rtf %6.2f  evals/tick %4.2f  slip max %.2f mean %.2f mm%s\n",
+                    "compare", name.c_str(), stand.rtf, trot.rtf, trot.evals_per_tick, 1e3 * trot.max_stance_slip,
+                    1e3 * trot.mean_stance_slip, trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
     }
     if (!alts.empty()) out["alternatives"] = alts;
     if (args->json) PrintJson(out);
-    else std::printf("build %s, robot %s\n", build, model->name.c_str());
+    else std::printf("build %s, robot %s, %d repeats of %.1f s\n", build, model->name.c_str(), args->repeats,
+                     args->duration);
   });
 }
 

@@ -1,34 +1,47 @@
 #!/usr/bin/env bash
-# gaitlab bench: a short run of both cases prints sane figures: the simulated time asked for, a
-# positive real-time factor consistent with sim_time / wall_time, steps/s = sim_time / step /
-# wall_time, and 2 right-hand-side evaluations per tick for the default integrator
-# (semi-explicit Euler at 0.5 ms under a 1 ms control tick: two steps of one evaluation each).
+# gaitlab bench: a short run prints sane figures for both configurations: the simulated time
+# asked for, a positive real-time factor consistent with sim_time / wall_time, steps/s =
+# sim_time / step / wall_time, 2 right-hand-side evaluations per tick for the default
+# (semi-explicit Euler at 0.5 ms under a 1 ms control tick), and for the implicit 1 ms contact
+# one per tick standing and between 1 and 2 in the trot pattern (touch-down ticks split in two);
+# the medians are the medians of the runs, and the ratio is theirs.
 # usage: bench_test.sh GAITLAB_BINARY SOURCE_DIR
 G=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 
-if "$G" bench --duration 0.2 --json >"$T/bench.json" &&
-   json_has "$T/bench.json" robot integrator step build_type contact stand trot_pattern stand_rtf trot_pattern_rtf &&
+if "$G" bench --duration 0.3 --repeats 3 --json >"$T/bench.json" &&
+   json_has "$T/bench.json" robot build_type contact configurations implicit_over_given repeats &&
    python3 -c "
-import json, math; d = json.load(open('$T/bench.json'))
-assert d['robot'] == 'hyq' and d['integrator'] == 'semi_explicit_euler' and d['step'] == 0.0005, d
-for case in ('stand', 'trot_pattern'):
-    c = d[case]
-    assert c['status'] == 'ok' and not c['fell'], (case, c)
-    assert abs(c['sim_time'] - 0.2) < 1e-9 and c['wall_time'] > 0, (case, c)
-    assert c['rtf'] > 0 and abs(c['rtf'] - c['sim_time'] / c['wall_time']) < 1e-9 * c['rtf'], (case, c)
-    assert abs(c['steps_per_second'] - c['sim_time'] / d['step'] / c['wall_time']) < 1e-6 * c['steps_per_second'], (case, c)
-    assert c['evals_per_tick'] == 2, (case, c)
-    assert d[case + '_rtf'] == c['rtf']"; then
+import json, statistics; d = json.load(open('$T/bench.json'))
+given, imp = d['configurations']
+assert d['robot'] == 'hyq' and given['integrator'] == 'semi_explicit_euler' and given['step'] == 0.0005, given
+assert imp['step'] == 0.001 and imp['implicit_contact'] and not given['implicit_contact'], imp
+for conf in (given, imp):
+    for case in ('stand', 'trot_pattern'):
+        c = conf[case]
+        assert c['status'] == 'ok' and not c['fell'], (case, c)
+        assert abs(c['sim_time'] - 0.3) < 1e-9 and c['wall_time'] > 0, (case, c)
+        assert c['rtf'] > 0 and abs(c['rtf'] - c['sim_time'] / c['wall_time']) < 1e-9 * c['rtf'], (case, c)
+        assert len(conf[case + '_rtf_runs']) == 3
+        assert conf[case + '_rtf'] == statistics.median(conf[case + '_rtf_runs']), conf
+    assert conf['closed_loop_rtf'] == statistics.median(conf['closed_loop_rtf_runs']) > 0, conf
+    assert conf['closed_loop']['status'] == 'ok' and not conf['closed_loop']['fell'], conf
+s = given['stand']
+assert abs(s['steps_per_second'] - s['sim_time'] / given['step'] / s['wall_time']) < 1e-6 * s['steps_per_second'], s
+assert given['stand']['evals_per_tick'] == 2 and given['trot_pattern']['evals_per_tick'] == 2, given
+assert 1 <= imp['stand']['evals_per_tick'] < 1.2, imp['stand']
+assert 1 <= imp['trot_pattern']['evals_per_tick'] < 2, imp['trot_pattern']
+r = d['implicit_over_given']
+assert abs(r['closed_loop'] - imp['closed_loop_rtf'] / given['closed_loop_rtf']) < 1e-12, r"; then
   ok "bench --json"; else bad "bench --json"; fi
 
-# a 1 ms step: one step and one evaluation per tick
-check "bench at sim.step = 1 ms: 1 evaluation per tick" bash -c "'$G' bench --duration 0.2 --set sim.step=0.001 --json |
+# the given configuration alone at a 1 ms explicit step: one step and one evaluation per tick
+check "bench at sim.step = 1 ms: 1 evaluation per tick" bash -c "'$G' bench --duration 0.2 --repeats 1 --no-implicit --set sim.step=0.001 --json |
   python3 -c \"
-import json,sys; d=json.load(sys.stdin)
-assert d['step'] == 0.001 and d['stand']['evals_per_tick'] == 1 and d['trot_pattern']['evals_per_tick'] == 1, d\""
+import json,sys; d=json.load(sys.stdin); c = d['configurations']
+assert len(c) == 1 and c[0]['step'] == 0.001 and c[0]['stand']['evals_per_tick'] == 1, d\""
 
-# the text form names both cases
-check "bench text" bash -c "'$G' bench --duration 0.1 | grep -qi 'stand' && '$G' bench --duration 0.1 | grep -qi 'trot'"
-expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --compare no_such_integrator
+# the text form names the cases and the ratio
+check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'implicit_1ms / given' '$T/b.txt'"
+expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --repeats 1 --compare no_such_integrator
 finish

@@ -1,1 +1,6 @@
 gaitlab_tests(gaitlab_plant)
+
+# The closed-form contact checks once more under the implicit contact at a 1 ms step
+# (test_util::PlantParamsUnderTest reads the variable).
+gtest_discover_tests(test_contact TEST_PREFIX "Implicit1ms." DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 ENVIRONMENT "GAITLAB_TEST_IMPLICIT_CONTACT=1")

@@ -24,7 +24,7 @@ struct SlopeRun {
 // depth and friction anchors loaded with the static forces); false: dropped in at zero
 // penetration with unloaded anchors.
 inline SlopeRun RunSled(double theta, double duration, double t_fit, bool equilibrium = false) {
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.ground.slope = theta;
   Plant plant(Model(SledUrdf(10.0, 0.15, 0.10, 0.02, theta), "sled"), p);
   plant.PlaceOnGround(0.0);

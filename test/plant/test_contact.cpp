@@ -39,7 +39,7 @@ TEST(ContactRest, BallSinksToTheHertzDepthAndCarriesItsWeight) {
   const auto model = test_util::Model(test_util::BallUrdf(m, R), "ball");
   for (double E : {1.0e6, 1.0e7}) {
     for (double ground : {0.0, 0.1}) {
-      PlantParams p;
+      PlantParams p = test_util::PlantParamsUnderTest();
       p.contact.stiffness = E;
       p.ground.height = ground;
       Plant plant(model, p);
@@ -62,7 +62,7 @@ TEST(ContactRest, BallSinksToTheHertzDepthAndCarriesItsWeight) {
 // The `rest` scenario on the same ball reports the same closed-form numbers.
 TEST(ContactRest, RestScenarioOnABallReportsHertzDepthAndWeight) {
   const double m = 2.0, R = 0.05;
-  const PlantParams p;
+  const PlantParams p = test_util::PlantParamsUnderTest();
   const RestResult r = RunRest(test_util::Model(test_util::BallUrdf(m, R), "ball"), p, 2.0);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   ASSERT_EQ(r.feet.size(), 1u);
@@ -79,7 +79,7 @@ TEST(ContactRest, RestScenarioOnABallReportsHertzDepthAndWeight) {
 // HyQ standing in its home posture: the four feet together carry the weight (mass summed from
 // the URDF text), and each foot sits at the Hertz depth of its own load.
 TEST(ContactRest, HyqFeetCarryTheWeightAtTheHertzDepthOfTheirOwnLoad) {
-  const PlantParams p;
+  const PlantParams p = test_util::PlantParamsUnderTest();
   const double weight = test_util::UrdfMassSum(test_util::HyqPath()) * kGravity;
   const RestResult r = RunRest(test_util::Hyq(), p, 2.0);
   ASSERT_TRUE(r.status.ok()) << r.status.message;
@@ -157,7 +157,7 @@ DropRun DropBall(const std::shared_ptr<const RobotModel>& model, const PlantPara
 // has left, and the closed form above is exact. "rkm" at accuracy 1e-8 is the reference
 // integrator, so that integration error does not blur the comparison.
 double ThrownBallRestitution(const std::shared_ptr<const RobotModel>& model, double c, double v_in, double R) {
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.contact.dissipation = c;
   p.sim.gravity = 0;
   p.sim.integrator = "rkm";
@@ -219,7 +219,7 @@ TEST(ContactDrop, DroppedBallReboundsLowerAsDissipationGrows) {
   const auto model = test_util::Model(test_util::BallUrdf(m, R), "ball");
   double previous = 1.0;
   for (double c : {0.2, 0.5, 1.0, 2.0}) {
-    PlantParams p;
+    PlantParams p = test_util::PlantParamsUnderTest();
     p.contact.dissipation = c;
     p.sim.integrator = "rkm";
     p.sim.accuracy = 1e-8;
@@ -238,7 +238,7 @@ TEST(ContactDrop, DropScenarioRestitutionIsBelowOneAndFallsWithDissipation) {
   const auto model = test_util::Model(test_util::BallUrdf(1.0, 0.05), "ball");
   double previous = 1.0;
   for (double c : {0.2, 0.5, 1.0, 2.0}) {
-    PlantParams p;
+    PlantParams p = test_util::PlantParamsUnderTest();
     p.contact.dissipation = c;
     const DropResult r = RunDrop(model, p, 0.05, 0.3);
     ASSERT_TRUE(r.status.ok()) << r.status.message;
@@ -260,7 +260,7 @@ TEST(ContactDrop, MechanicalEnergyNeverIncreasesThroughBounces) {
   const double m = 1.0, R = 0.05, h0 = 0.05;
   const auto model = test_util::Model(test_util::BallUrdf(m, R), "ball");
   for (double c : {0.0, 0.5, 2.0}) {
-    PlantParams p;
+    PlantParams p = test_util::PlantParamsUnderTest();
     p.contact.dissipation = c;
     p.sim.integrator = "rkm";
     p.sim.accuracy = 1e-9;
@@ -320,7 +320,7 @@ TEST(ContactSlope, SledReleasedAboveTheFrictionAngleSlidesWithCoulombAcceleratio
 TEST(ContactSlope, SettledSledDoesNotCreepBelowTheFrictionAngle) {
   const ContactParams c;
   const double theta = 0.8 * std::atan(c.static_friction);
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.ground.slope = theta;
   Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, theta), "sled"), p);
   plant.PlaceOnGround(0.0);
@@ -351,7 +351,7 @@ TEST(ContactSlope, SledSlidesAboveTheFrictionAngleWithCoulombAcceleration) {
 // RunSlope releases the sample in static equilibrium (SettleAtStaticEquilibrium).
 TEST(ContactSlope, SlopeScenarioReportsStickingBelowTheFrictionAngle) {
   const ContactParams c;
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.ground.slope = 0.8 * std::atan(c.static_friction);
   const SlopeResult r =
       RunSlope(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p, 2.0);  // RunSlope tilts it
@@ -364,7 +364,7 @@ TEST(ContactSlope, SlopeScenarioReportsStickingBelowTheFrictionAngle) {
 // ... and the Coulomb sliding regime.
 TEST(ContactSlope, SlopeScenarioReportsCoulombSlidingAboveTheFrictionAngle) {
   const ContactParams c;
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.ground.slope = std::atan(c.static_friction) + 5 * kPi / 180;
   const double a_expected = kGravity * (std::sin(p.ground.slope) - c.dynamic_friction * std::cos(p.ground.slope));
   const SlopeResult r =
@@ -386,7 +386,7 @@ TEST(ContactSlope, SlopeScenarioReportsCoulombSlidingAboveTheFrictionAngle) {
 // (u += h g, then z += h u) lands below the parabola by g h t / 2 instead: see the next test.
 TEST(ContactFreeFall, BallFollowsTheParabolaWithNoContactForce) {
   const double R = 0.05, h0 = 1.0;
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.sim.integrator = "rkm";
   Plant plant(test_util::Model(test_util::BallUrdf(1.0, R), "ball"), p);
   plant.PlaceOnGround(h0);
@@ -409,7 +409,7 @@ TEST(ContactFreeFall, BallFollowsTheParabolaWithNoContactForce) {
 // u_n = -g n h and z_n = z0 - g h^2 n (n + 1) / 2 = z0 - g t^2 / 2 - g h t / 2.
 TEST(ContactFreeFall, DefaultEulerLagsTheParabolaByHalfGHT) {
   const double R = 0.05;
-  const PlantParams p;
+  const PlantParams p = test_util::PlantParamsUnderTest();
   Plant plant(test_util::Model(test_util::BallUrdf(1.0, R), "ball"), p);
   plant.PlaceOnGround(1.0);
   const double z0 = plant.FootPosition(0)[2], h = p.sim.step;
@@ -424,7 +424,7 @@ TEST(ContactFreeFall, DefaultEulerLagsTheParabolaByHalfGHT) {
 // HyQ dropped from its home posture, joints unactuated: uniform gravity needs no internal
 // forces, so its centre of mass falls on the parabola and no foot feels the ground.
 TEST(ContactFreeFall, HyqCentreOfMassFollowsTheParabolaWithNoFootForce) {
-  PlantParams p;
+  PlantParams p = test_util::PlantParamsUnderTest();
   p.sim.integrator = "rkm";
   Plant plant(test_util::Hyq(), p);
   StandOnGround(plant, 0.5);
@@ -450,11 +450,12 @@ TEST(ContactFreeFall, HyqCentreOfMassFollowsTheParabolaWithNoFootForce) {
 
 // An absurd ground (E* = 1e12 Pa, a million times too stiff for a 0.5 ms explicit step) makes
 // the integration blow up; the plant says so in its step result instead of throwing or
-// crashing.
+// crashing. (The explicit default: sim.implicit_contact keeps even this bounded.)
 TEST(ContactDivergence, AbsurdlyStiffGroundGivesANonOkStatusNotACrash) {
   PlantParams p;
   p.contact.stiffness = 1e12;
   ASSERT_DOUBLE_EQ(p.sim.step, 0.5e-3);
+  ASSERT_FALSE(p.sim.implicit_contact);
   {
     Plant plant(test_util::Hyq(), p);
     const JointHold hold = StandOnGround(plant, 0.0);

@@ -6,12 +6,14 @@
 #pragma once
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <regex>
 #include <sstream>
 #include <string>
 
+#include "plant/params.h"
 #include "plant/robot_model.h"
 #include "lib/format.h"
 
@@ -21,6 +23,18 @@ namespace test_util {
 constexpr double kGravity = 9.81;  // m/s^2, the SimParams default (issue 2 §3)
 
 // Numbers in generated URDFs: 17 significant digits, so the model reads back the exact double.
+// The plant parameters the contact tests run with: the defaults, or, when ctest sets
+// GAITLAB_TEST_IMPLICIT_CONTACT (the "Implicit1ms." copies of test_contact), the implicit
+// contact at a 1 ms step, so that the same closed-form checks hold for both integrations.
+inline PlantParams PlantParamsUnderTest() {
+  PlantParams p;
+  if (std::getenv("GAITLAB_TEST_IMPLICIT_CONTACT")) {
+    p.sim.implicit_contact = true;
+    p.sim.step = 1e-3;
+  }
+  return p;
+}
+
 inline std::string Num(double x) { return FormatNumber(x, 17); }
 
 /// A single floating ball: solid sphere of `mass` kg and `radius` m, one contact sphere at the

@@ -1,0 +1,61 @@
+// The linearly implicit contact (sim.implicit_contact, plant.h) at a 1 ms step: stable through
+// HyQ's touch-downs where the explicit 1 ms step is not, the trot pattern's stance slip near
+// the error-controlled rk3 reference, one dynamics evaluation per tick but for touch-downs.
+// (The closed-form contact checks of test_contact.cpp also run under it: ctest's
+// "Implicit1ms." tests.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "plant/bench.h"
+#include "plant/plant.h"
+#include "test/plant/test_util.h"
+
+namespace gaitlab {
+namespace {
+
+PlantParams Implicit1ms() {
+  PlantParams p;
+  p.sim.implicit_contact = true;
+  p.sim.step = 1e-3;
+  return p;
+}
+
+// HyQ's trot pattern (diagonal pairs lifted 8 cm at 2 Hz under joint PD, touch-downs at ~1 m/s
+// foot speed) diverges at an explicit 1 ms step and runs at the implicit one, with one dynamics
+// evaluation per tick except in touch-down ticks (two). (Not yet on ANYmal B, whose trot pattern
+// the implicit step still loses: plant.h, open points.)
+TEST(ImplicitContact, OneMillisecondTrotPatternIsStableOnHyqWhereExplicitIsNot) {
+  PlantParams explicit_1ms;
+  explicit_1ms.sim.step = 1e-3;
+  const BenchFigures e = BenchTrotPattern(test_util::Hyq(), explicit_1ms, 5.0);
+  std::printf("[measured] hyq explicit 1 ms: %s %s\n", StepStatusName(e.status.status), e.status.message.c_str());
+  EXPECT_FALSE(e.status.ok()) << "the explicit 1 ms step should diverge here";
+  const BenchFigures b = BenchTrotPattern(test_util::Hyq(), Implicit1ms(), 5.0);
+  std::printf("[measured] hyq implicit 1 ms: %s, evals/tick %.3f, stance slip max %.2f mean %.2f mm\n",
+              StepStatusName(b.status.status), b.evals_per_tick, 1e3 * b.max_stance_slip, 1e3 * b.mean_stance_slip);
+  EXPECT_TRUE(b.status.ok()) << b.status.message;
+  EXPECT_FALSE(b.fell);
+  EXPECT_GE(b.evals_per_tick, 1.0);
+  EXPECT_LT(b.evals_per_tick, 1.2);
+}
+
+// The stance slip of HyQ's trot pattern against rk3 (error-controlled, accuracy 1e-3) with the
+// same contact model: the mean within 0.5 mm, the largest within 1.5 mm (figures in the README).
+TEST(ImplicitContact, TrotPatternStanceSlipIsNearTheRk3Reference) {
+  PlantParams rk3;
+  rk3.sim.integrator = "rk3";
+  const BenchFigures ref = BenchTrotPattern(test_util::Hyq(), rk3, 5.0);
+  const BenchFigures b = BenchTrotPattern(test_util::Hyq(), Implicit1ms(), 5.0);
+  ASSERT_TRUE(ref.status.ok() && b.status.ok());
+  std::printf("[measured] stance slip max/mean: implicit 1 ms %.2f/%.2f mm, rk3 %.2f/%.2f mm\n", 1e3 * b.max_stance_slip,
+              1e3 * b.mean_stance_slip, 1e3 * ref.max_stance_slip, 1e3 * ref.mean_stance_slip);
+  EXPECT_NEAR(b.mean_stance_slip, ref.mean_stance_slip, 0.5e-3);
+  EXPECT_NEAR(b.max_stance_slip, ref.max_stance_slip, 1.5e-3);
+}
+
+}  // namespace
+}  // namespace gaitlab
