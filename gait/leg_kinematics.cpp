@@ -188,10 +188,13 @@ Eigen::Vector3d LegKinematics::FootVelocity(const Eigen::Vector3d& q, const Eige
 }
 
 Eigen::Vector3d LegKinematics::JdotQdot(const Eigen::Vector3d& q, const Eigen::Vector3d& qd) const {
+  return JdotQdot(Evaluate(q), qd);
+}
+
+Eigen::Vector3d LegKinematics::JdotQdot(const Chain& c, const Eigen::Vector3d& qd) const {
   // Column i of J is w_i × (p − o_i); w_i and o_i are fixed in body i−1, so
   //   d/dt w_i = Ω_{i−1} × w_i,   d/dt o_i = Σ_{j<i} q̇_j w_j × (o_i − o_j),   d/dt p = J q̇,
   // with Ω_{i−1} = Σ_{j<i} q̇_j w_j the angular velocity of body i−1 relative to B.
-  const Chain c = Evaluate(q);
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   for (int i = 0; i < 3; ++i) v += qd[i] * c.w[i].cross(c.p - c.o[i]);
   Eigen::Vector3d omega = Eigen::Vector3d::Zero(), out = Eigen::Vector3d::Zero();
@@ -211,7 +214,10 @@ Eigen::Vector3d LegKinematics::FootAcceleration(const Eigen::Vector3d& q, const 
 }
 
 Eigen::Vector3d LegKinematics::Solve(const Eigen::Matrix3d& J, const Eigen::Vector3d& b) const {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return Solve(Eigen::JacobiSVD<Eigen::Matrix3d>(J, Eigen::ComputeFullU | Eigen::ComputeFullV), b);
+}
+
+Eigen::Vector3d LegKinematics::Solve(const Eigen::JacobiSVD<Eigen::Matrix3d>& svd, const Eigen::Vector3d& b) const {
   const Eigen::Vector3d sv = svd.singularValues();
   Eigen::Vector3d y = svd.matrixU().transpose() * b;
   for (int k = 0; k < 3; ++k) y[k] *= sv[k] >= sigma0_ ? 1.0 / sv[k] : sv[k] / (sigma0_ * sigma0_);
@@ -291,6 +297,18 @@ Eigen::Vector3d LegKinematics::JointRates(const Eigen::Vector3d& q, const Eigen:
 Eigen::Vector3d LegKinematics::JointAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                                                   const Eigen::Vector3d& a_BF) const {
   return Solve(Jacobian(q), a_BF - JdotQdot(q, qd));
+}
+
+void LegKinematics::JointRatesAndAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& v_BF,
+                                               const Eigen::Vector3d& a_BF, Eigen::Vector3d* qd,
+                                               Eigen::Vector3d* qdd) const {
+  // One chain, one Jacobian, one SVD for both (the same arithmetic as the two calls).
+  const Chain c = Evaluate(q);
+  Eigen::Matrix3d J;
+  for (int i = 0; i < 3; ++i) J.col(i) = c.w[i].cross(c.p - c.o[i]);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  *qd = Solve(svd, v_BF);
+  *qdd = Solve(svd, a_BF - JdotQdot(c, *qd));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -61,6 +61,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SVD>
 
 #include "gait/wcpg.h"
 #include "lib/error.h"
@@ -142,6 +143,10 @@ class LegKinematics {
   /// q̈ (rad/s²) with J(q) q̈ + J̇(q, q̇) q̇ = a_BF (damped near singularities).
   Eigen::Vector3d JointAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& qd,
                                      const Eigen::Vector3d& a_BF) const;
+  /// Both at once, the leg's chain, Jacobian and its SVD computed once (what the controller
+  /// calls every tick): *qd = JointRates(q, v_BF), *qdd = JointAccelerations(q, *qd, a_BF).
+  void JointRatesAndAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& v_BF, const Eigen::Vector3d& a_BF,
+                                  Eigen::Vector3d* qd, Eigen::Vector3d* qdd) const;
 
  private:
   struct Chain {  // joint origins o, current axes w and the foot p, all in B at some q
@@ -149,6 +154,8 @@ class LegKinematics {
   };
   Chain Evaluate(const Eigen::Vector3d& q) const;
   Eigen::Vector3d Solve(const Eigen::Matrix3d& J, const Eigen::Vector3d& b) const;
+  Eigen::Vector3d Solve(const Eigen::JacobiSVD<Eigen::Matrix3d>& svd, const Eigen::Vector3d& b) const;
+  Eigen::Vector3d JdotQdot(const Chain& c, const Eigen::Vector3d& qd) const;
   double NearHome(int joint, double angle) const;
 
   std::string foot_link_;

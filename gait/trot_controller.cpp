@@ -145,8 +145,8 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
     const IkResult ik = leg.Ik(p_B, &ql);
     diag_.ik_unreachable += !ik.reachable;
     diag_.ik_clamped += ik.clamped;
-    const Eigen::Vector3d qdl = leg.JointRates(ql, R_target * cmd.v_OF_H);
-    const Eigen::Vector3d qddl = leg.JointAccelerations(ql, qdl, R_target * a_OF);
+    Eigen::Vector3d qdl, qddl;
+    leg.JointRatesAndAccelerations(ql, R_target * cmd.v_OF_H, R_target * a_OF, &qdl, &qddl);
     legs_.Scatter(i, ql, &q_des);
     legs_.Scatter(i, qdl, &qd_des);
     for (int c = 0; c < 3; ++c) udot[plant.JointU(legs_.Joints(i)[c])] = qddl[c];

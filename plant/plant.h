@@ -23,11 +23,11 @@
 // and D' = D + h K: a contact mode then decays by 1 / (1 + h w d') per step whatever its size.
 // W, J and M^-1 J' come from Simbody's operators (multiplyByStationJacobianTranspose,
 // multiplyByMInv, 3 per foot in contact) and are reused for sim.inertia_refresh seconds, or
-// recomputed at once when a foot touches down. Damping alone implicit (stiffness explicit) was
-// stable too but left a ~100 Hz stance-leg jitter with the 1 kHz controller (HyQ at 0.5 m/s: CoT
-// 0.57 against rk3's 0.39); with the stiffness implicit as well it is gone (CoT 0.37), but the
-// implicit Hertz term is numerically dissipative (an undamped ball barely bounces) and ANYmal B's
-// trot pattern still diverges: it is opt-in until those are solved (README, open points).
+// recomputed at once when a foot touches down. It is opt-in, not the default: in HyQ's closed
+// loop the 1 ms step is still rougher than rk3 (5 seeds at 1 m/s: max roll 0.069 ± 0.007 rad
+// against 0.038 ± 0.001, CoT spread ×4), with the damping alone implicit as much as with the
+// stiffness too; the implicit Hertz term is numerically dissipative (an undamped ball barely
+// bounces), and ANYmal B's trot pattern still diverges (README, open points).
 // A tick that holds a touch-down (a foot reaching the ground within it, or in its first
 // sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
 // resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal

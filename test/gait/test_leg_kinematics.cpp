@@ -323,6 +323,12 @@ TEST(LegKinematics, JointRatesAndAccelerationsReproduceTheFootVelocityAndAcceler
         worst_qd = std::max(worst_qd, (k.JointRates(q, v) - qd).cwiseAbs().maxCoeff());
         worst_qdd = std::max(worst_qdd, (k.JointAccelerations(q, qd, a) - qdd_of(t)).cwiseAbs().maxCoeff());
         worst_jdot = std::max(worst_jdot, (k.FootAcceleration(q, qd, qdd_of(t)) - a).norm());
+        // The combined call of the controller is the same arithmetic as the two calls.
+        Vector3d qd2, qdd2;
+        k.JointRatesAndAccelerations(q, v, a, &qd2, &qdd2);
+        const Vector3d qd1 = k.JointRates(q, v);
+        EXPECT_EQ(qd2, qd1) << robot.name << LegName(leg) << " t = " << t;
+        EXPECT_EQ(qdd2, k.JointAccelerations(q, qd1, a)) << robot.name << LegName(leg) << " t = " << t;
       }
     }
     EXPECT_LT(worst_qd, 1e-7) << robot.name;
