@@ -111,15 +111,13 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::MultibodySystem& 
 
 }  // namespace
 
-// The implicit contact's reused quantities, for the feet `feet` in contact at the last refresh:
+// The implicit contact's reused quantities, for the feet in contact at the last refresh (slot):
 // J (3m x nu, rows of the contact points' station Jacobians), G = M^-1 J' (nu x 3m) and
 // W = J G (3m x 3m). Fixed-capacity matrices: no allocation per step.
 struct Plant::Implicit {
   static constexpr int kMaxRows = 3 * 8;
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, Eigen::Dynamic>;
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, kMaxRows>;
   using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
-  std::vector<int> feet;      ///< foot indices, in order
   std::vector<int> slot;      ///< per foot: its block in W, or -1
   Eigen::MatrixXd J;          ///< 3m x nu
   Eigen::MatrixXd G;          ///< nu x 3m
@@ -131,7 +129,7 @@ struct Plant::Implicit {
   std::vector<int> active;
   Small A;
   SmallVec rhs, dv;
-  SimTK::Vector f, col, udot_corr;
+  SimTK::Vector f, col;
 };
 
 Plant::~Plant() = default;
@@ -466,13 +464,12 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   const int nu = s.getNU();
   if (refresh) {
     // W for the feet in contact now: 3 rows of J per foot (J' e_k), G = M^-1 J'.
-    im.feet = im.active;
     std::fill(im.slot.begin(), im.slot.end(), -1);
-    const int m = int(im.feet.size());
+    const int m = int(im.active.size());
     im.J.resize(3 * m, nu);
     im.G.resize(nu, 3 * m);
     for (int k = 0; k < m; ++k) {
-      const int foot = im.feet[k];
+      const int foot = im.active[k];
       im.slot[foot] = k;
       const ContactSample& c = im.samples[foot];
       for (int a = 0; a < 3; ++a) {
@@ -531,13 +528,10 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
           for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
           im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + h * w_d;
         }
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= h * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
     }
   }
-  for (int k = 0; k < m; ++k)
-    for (int l = 0; l < m; ++l)
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c)
-          im.rhs(3 * k + a) -= h * im.W(3 * im.slot[im.active[k]] + a, 3 * im.slot[im.active[l]] + c) * KV[l][c];
   im.dv = im.A.partialPivLu().solve(im.rhs);
   for (int k = 0; k < m; ++k) {
     const int foot = im.active[k];
