@@ -6,3 +6,25 @@ if(TARGET gaitlab_plant)
     target_include_directories(gaitlab_plant SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
   endif()
 endif()
+
+# Optional: the same robot in MuJoCo (Debian libmujoco-dev) for `gaitlab bench --compare mujoco`
+# and a cross-check of the URDF loader. Nothing else needs it.
+find_package(mujoco QUIET)
+if(TARGET mujoco::mujoco)
+  # Debian's package config names /usr/include/libqhull_r/ (from libqhull-dev, which MuJoCo's
+  # public headers do not need): keep only the include folders that exist.
+  get_target_property(_mj_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(_mj_inc_ok)
+  foreach(_d ${_mj_inc})
+    if(EXISTS "${_d}")
+      list(APPEND _mj_inc_ok "${_d}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_mj_inc_ok}")
+  message(STATUS "gaitlab: MuJoCo ${mujoco_VERSION} found: bench --compare mujoco enabled")
+  target_sources(gaitlab_plant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/mujoco/mujoco_plant.cpp)
+  target_link_libraries(gaitlab_plant PUBLIC mujoco::mujoco)
+  target_compile_definitions(gaitlab_plant PUBLIC GAITLAB_HAVE_MUJOCO)
+else()
+  message(STATUS "gaitlab: MuJoCo not found (optional; scripts/setup.sh --with mujoco installs it)")
+endif()

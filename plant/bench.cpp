@@ -87,26 +87,25 @@ BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantPara
   return Loop("stand", plant, duration, [&](const Plant& p) { return hold.Torques(p); });
 }
 
-BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
-                              double frequency, double lift) {
-  Plant plant(std::move(model), params);
-  JointHold hold = StandOnGround(plant, 0.0);
+TrotPattern MakeTrotPattern(Plant& plant, double frequency, double lift) {
+  const JointHold hold = StandOnGround(plant, 0.0);
+  TrotPattern out;
   const int nf = plant.NumFeet();
   // Diagonal pairs from the feet's positions in the base frame: (front-left, hind-right) vs the rest.
   const SimTK::Transform X_GB = plant.BasePose();
-  std::vector<int> pair(nf);
+  out.pair.resize(nf);
   for (int f = 0; f < nf; ++f) {
     const Vec3 p_B = ~X_GB * plant.FootPosition(f);
-    pair[f] = (p_B[0] > 0) == (p_B[1] > 0) ? 0 : 1;
+    out.pair[f] = (p_B[0] > 0) == (p_B[1] > 0) ? 0 : 1;
   }
   // Feed-forward with each pair in stance, and the joint offsets lifting each foot by `lift`.
-  std::vector<Vector> ff(2);
+  out.ff.resize(2);
   for (int s = 0; s < 2; ++s) {
     std::vector<bool> stance(nf);
-    for (int f = 0; f < nf; ++f) stance[f] = pair[f] == s;
-    ff[s] = SolveStaticStance(plant, stance).joint_torques;
+    for (int f = 0; f < nf; ++f) stance[f] = out.pair[f] == s;
+    out.ff[s] = SolveStaticStance(plant, stance).joint_torques;
   }
-  std::vector<Vector> lift_dq(nf, Vector(plant.NumJoints(), 0.0));
+  out.lift_dq.assign(nf, Vector(plant.NumJoints(), 0.0));
   for (int f = 0; f < nf; ++f) {
     const SimTK::Matrix J = plant.FootJacobian(f);
     const std::vector<int> leg = LegJoints(plant, f);
@@ -114,27 +113,37 @@ BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const Pla
     for (size_t k = 0; k < leg.size(); ++k)
       for (int r = 0; r < 3; ++r) Jl(r, k) = J(r, plant.JointU(leg[k]));
     const Eigen::VectorXd dq = Jl.completeOrthogonalDecomposition().solve(Eigen::Vector3d(0, 0, lift));
-    for (size_t k = 0; k < leg.size(); ++k) lift_dq[f][leg[k]] = dq(k);
+    for (size_t k = 0; k < leg.size(); ++k) out.lift_dq[f][leg[k]] = dq(k);
   }
-  const Vector q_home = hold.q_ref;
-  const double w = 2 * M_PI * frequency;
+  out.q_home = hold.q_ref;
+  out.kp = hold.kp;
+  out.kd = hold.kd;
+  out.omega = 2 * M_PI * frequency;
+  return out;
+}
+
+Vector TrotPattern::Torques(double t, const Vector& q, const Vector& qd) const {
+  const double phase = std::sin(omega * t);
+  const int swinging = phase >= 0 ? 0 : 1;  // pair 0 swings during the first half cycle
+  const double a = std::abs(phase);
+  Vector q_ref = q_home, qd_ref(q.size(), 0.0);
+  for (size_t f = 0; f < pair.size(); ++f)
+    if (pair[f] == swinging) {
+      q_ref += a * lift_dq[f];
+      qd_ref += (omega * std::cos(omega * t) * (phase >= 0 ? 1 : -1)) * lift_dq[f];
+    }
+  const Vector& tau_ff = ff[1 - swinging];
+  Vector tau(q.size());
+  for (int j = 0; j < q.size(); ++j) tau[j] = tau_ff[j] + kp[j] * (q_ref[j] - q[j]) + kd[j] * (qd_ref[j] - qd[j]);
+  return tau;
+}
+
+BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
+                              double frequency, double lift) {
+  Plant plant(std::move(model), params);
+  const TrotPattern pattern = MakeTrotPattern(plant, frequency, lift);
   return Loop("trot_pattern", plant, duration, [&](const Plant& p) {
-    const double t = p.Time();
-    const double phase = std::sin(w * t);
-    const int swinging = phase >= 0 ? 0 : 1;  // pair 0 swings during the first half cycle
-    const double a = std::abs(phase);
-    Vector q_ref = q_home, qd_ref(p.NumJoints(), 0.0);
-    for (int f = 0; f < nf; ++f)
-      if (pair[f] == swinging) {
-        q_ref += a * lift_dq[f];
-        qd_ref += (w * std::cos(w * t) * (phase >= 0 ? 1 : -1)) * lift_dq[f];
-      }
-    hold.tau_ff = ff[1 - swinging];
-    const Vector q = p.JointPositions(), qd = p.JointVelocities();
-    Vector tau(p.NumJoints());
-    for (int j = 0; j < p.NumJoints(); ++j)
-      tau[j] = hold.tau_ff[j] + hold.kp[j] * (q_ref[j] - q[j]) + hold.kd[j] * (qd_ref[j] - qd[j]);
-    return tau;
+    return pattern.Torques(p.Time(), p.JointPositions(), p.JointVelocities());
   });
 }
 

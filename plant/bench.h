@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "plant/plant.h"
 
@@ -26,6 +27,21 @@ struct BenchFigures {
 
 /// Standing still on all feet under joint PD + static gravity compensation.
 BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration);
+/// The trot pattern's joint PD reference: diagonal pairs (front-left with hind-right) lift their
+/// feet alternately by `lift` m at `frequency` Hz (50% duty), with the static stance torques of
+/// the pair on the ground as feed-forward and the standing hold's gains (scenarios.h).
+struct TrotPattern {
+  std::vector<int> pair;               ///< per foot: 0 or 1, the diagonal pair it belongs to
+  std::vector<SimTK::Vector> ff;       ///< per stance pair: joint torques holding the robot on it
+  std::vector<SimTK::Vector> lift_dq;  ///< per foot: joint offsets raising that foot by `lift`
+  SimTK::Vector q_home, kp, kd;        ///< standing posture and joint gains (joint order)
+  double omega = 0;                    ///< rad/s
+  /// Joint torques at time t (s) for joint positions q and rates qd, in the plant's joint order.
+  SimTK::Vector Torques(double t, const SimTK::Vector& q, const SimTK::Vector& qd) const;
+};
+/// Stands `plant` on the ground in its home pose (scenarios.h StandOnGround) and builds the pattern.
+TrotPattern MakeTrotPattern(Plant& plant, double frequency = 2.0, double lift = 0.08);
+
 /// Diagonal pairs lift their feet alternately (`frequency` Hz, 50% duty, `lift` m) under joint PD.
 BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
                               double frequency = 2.0, double lift = 0.08);

@@ -1,6 +1,25 @@
 #!/usr/bin/env bash
 # Installs the Debian packages gaitlab needs (only those missing). Needs root or sudo.
+# usage: scripts/setup.sh [--with OPTIONAL[,OPTIONAL...]]
+#   optional components (built only when found; nothing else needs them):
+#     mujoco  libmujoco-dev: `gaitlab bench --compare mujoco` and the MuJoCo cross-check tests
 set -euo pipefail
+
+declare -A OPTIONAL=([mujoco]="libmujoco-dev")
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --with)
+      [ $# -ge 2 ] || { echo "setup: --with needs a name (one of: ${!OPTIONAL[*]})" >&2; exit 2; }
+      IFS=, read -ra names <<<"$2"
+      for n in "${names[@]}"; do
+        [ -n "${OPTIONAL[$n]:-}" ] || { echo "setup: unknown optional component '$n' (one of: ${!OPTIONAL[*]})" >&2; exit 2; }
+        extra+=(${OPTIONAL[$n]})
+      done
+      shift 2 ;;
+    *) echo "setup: unknown argument '$1' (usage: scripts/setup.sh [--with ${!OPTIONAL[*]}])" >&2; exit 2 ;;
+  esac
+done
 
 PACKAGES=(
   build-essential cmake pkg-config
@@ -10,6 +29,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3
   clang libclang-rt-dev
+  "${extra[@]}"
 )
 
 missing=()

@@ -13,6 +13,9 @@
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
 #include "plant/bench.h"
+#ifdef GAITLAB_HAVE_MUJOCO
+#include "plant/mujoco/mujoco_plant.h"
+#endif
 
 namespace gaitlab::cli {
 
@@ -62,7 +65,8 @@ void RegisterBench(CLI::App& root) {
       ->capture_default_str()->check(CLI::Range(1, 100));
   cmd->add_flag("--no-implicit", args->no_implicit, "only the given configuration (no implicit 1 ms row)");
   cmd->add_option("--compare", args->integrators,
-                  "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") + ")")
+                  "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") +
+                      "), and/or 'mujoco': the same URDF in MuJoCo under the same trot pattern at 1 ms")
       ->delimiter(',');
   cmd->callback([args] {
     auto model = args->LoadModel();
@@ -75,7 +79,18 @@ void RegisterBench(CLI::App& root) {
 #else
     const char* build = "Debug";
 #endif
+    [[maybe_unused]] bool mujoco = false;
+    std::vector<std::string> integrators;
     for (const std::string& name : args->integrators) {  // before any run: a bad name fails at once
+      if (name == "mujoco") {
+#ifndef GAITLAB_HAVE_MUJOCO
+        throw Error("--compare mujoco: this gaitlab was built without MuJoCo (install libmujoco-dev: "
+                    "scripts/setup.sh --with mujoco, then rebuild)");
+#endif
+        mujoco = true;
+        continue;
+      }
+      integrators.push_back(name);
       PlantParams p = base;
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
@@ -152,7 +167,7 @@ void RegisterBench(CLI::App& root) {
                     ratio["closed_loop"].get<double>());
     }
     Json alts = Json::array();
-    for (const std::string& name : args->integrators) {
+    for (const std::string& name : integrators) {
       PlantParams p = base;
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
@@ -170,6 +185,33 @@ void RegisterBench(CLI::App& root) {
                     1e3 * trot.mean_stance_slip, trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
     }
     if (!alts.empty()) out["alternatives"] = alts;
+#ifdef GAITLAB_HAVE_MUJOCO
+    if (mujoco) {
+      const double step = 1e-3;
+      std::vector<MujocoFigures> runs;
+      std::vector<double> rtf;
+      for (int r = 0; r < args->repeats; ++r) {
+        runs.push_back(MujocoTrotPattern(model, base, args->duration, step));
+        rtf.push_back(runs.back().rtf);
+      }
+      const MujocoFigures& f = runs.back();
+      Json over = Json::object();
+      for (const Case& c : cases) over[c.name] = Median(c.pattern) / Median(rtf);
+      out["mujoco"] = {{"version", f.version}, {"step", f.step}, {"solref_timeconst", f.timeconst},
+                       {"target_penetration", f.target_penetration}, {"penetration", f.penetration},
+                       {"trot_pattern_rtf", Median(rtf)}, {"trot_pattern_rtf_runs", rtf}, {"fell", f.fell},
+                       {"gaitlab_over_mujoco", over}};
+      if (!args->json) {
+        std::printf("%-13s %-20s step %.2g ms  trot_pattern_rtf %6.2f  (solref %.4f s: standing penetration %.2f mm, "
+                    "gaitlab's %.2f mm)%s\n",
+                    "mujoco", ("MuJoCo " + f.version).c_str(), 1e3 * step, Median(rtf), f.timeconst,
+                    1e3 * f.penetration, 1e3 * f.target_penetration, f.fell ? "  PATTERN FELL" : "");
+        std::printf("gaitlab / MuJoCo, trot pattern (medians of %d):", args->repeats);
+        for (const Case& c : cases) std::printf(" %s %.2fx", c.name.c_str(), over[c.name].get<double>());
+        std::printf("\n");
+      }
+    }
+#endif
     if (args->json) PrintJson(out);
     else std::printf("build %s, robot %s, %d repeats of %.1f s\n", build, model->name.c_str(), args->repeats,
                      args->duration);

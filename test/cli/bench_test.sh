@@ -44,4 +44,18 @@ assert len(c) == 1 and c[0]['step'] == 0.001 and c[0]['stand']['evals_per_tick']
 # the text form names the cases and the ratio
 check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'implicit_1ms / given' '$T/b.txt'"
 expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --repeats 1 --compare no_such_integrator
+
+# --compare mujoco: with MuJoCo built in, its row (the trot pattern at 1 ms, standing at
+# gaitlab's penetration, not falling) and the ratios; without it, one clear error line.
+if "$G" bench --duration 0.3 --repeats 2 --compare mujoco --json >"$T/mj.json" 2>"$T/mj.err"; then
+  check "bench --compare mujoco" python3 -c "
+import json, statistics; d = json.load(open('$T/mj.json')); m = d['mujoco']
+assert m['step'] == 0.001 and not m['fell'] and m['trot_pattern_rtf'] > 0, m
+assert abs(m['penetration'] - m['target_penetration']) < 0.02 * m['target_penetration'], m
+assert m['trot_pattern_rtf'] == statistics.median(m['trot_pattern_rtf_runs']) and len(m['trot_pattern_rtf_runs']) == 2, m
+for c in d['configurations']:
+    assert abs(m['gaitlab_over_mujoco'][c['name']] - c['trot_pattern_rtf'] / m['trot_pattern_rtf']) < 1e-12, m"
+else
+  check "bench --compare mujoco without MuJoCo: one clear line" bash -c "[ \$(wc -l < '$T/mj.err') -eq 1 ] && grep -q 'built without MuJoCo' '$T/mj.err'"
+fi
 finish
