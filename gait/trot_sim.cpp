@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "lib/atomic_file.h"
+#include "lib/csv.h"
 #include "lib/random.h"
 #include "plant/scenarios.h"
 #include "lib/json.h"
@@ -29,41 +30,49 @@ struct TickSample {
   Vector q, qd;
 };
 
-// Logging to CSV: one row per control tick, written atomically.
+// Logging to CSV: one row per control tick, formatted once into a buffer (lib/csv.h), written
+// atomically.
 class TrotCsv {
  public:
-  TrotCsv(const std::string& path, const Plant& plant) : file_(path) {
-    std::ostream& csv = file_.Stream();
-    csv << "t,x,y,z,roll,pitch,yaw,vx,vy,vz,wx,wy,wz";
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",q_" << plant.JointName(j);
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",qd_" << plant.JointName(j);
-    for (int j = 0; j < plant.NumJoints(); ++j) csv << ",tau_" << plant.JointName(j);
-    for (int i = 0; i < kNumLegs; ++i) csv << ",fz_" << LegName(i) << ",contact_" << LegName(i);
-    for (int i = 0; i < kNumLegs; ++i) csv << ",phase_" << LegName(i);
-    csv << ",phase_est\n";
+  TrotCsv(const std::string& path, const Plant& plant) : file_(path), rows_(file_.Stream()) {
+    for (const char* name : {"t", "x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz"})
+      rows_.Add(name);
+    for (const char* prefix : {"q_", "qd_", "tau_"})
+      for (int j = 0; j < plant.NumJoints(); ++j) rows_.Add(prefix + plant.JointName(j));
+    for (int i = 0; i < kNumLegs; ++i) {
+      rows_.Add("fz_" + std::string(LegName(i)));
+      rows_.Add("contact_" + std::string(LegName(i)));
+    }
+    for (int i = 0; i < kNumLegs; ++i) rows_.Add("phase_" + std::string(LegName(i)));
+    rows_.Add("phase_est");
+    rows_.EndRow();
   }
   void Row(const Plant& plant, const TrotController& ctrl, const TickSample& x) {
-    std::ostream& csv = file_.Stream();
     const SimTK::SpatialVec V = plant.BaseVelocity();
     const Vector& ta = plant.AppliedTorques();
-    csv << plant.Time() << ',' << x.X.p()[0] << ',' << x.X.p()[1] << ',' << x.X.p()[2] << ',' << x.rpy.roll << ','
-        << x.rpy.pitch << ',' << x.rpy.yaw << ',' << V[1][0] << ',' << V[1][1] << ',' << V[1][2] << ',' << V[0][0]
-        << ',' << V[0][1] << ',' << V[0][2];
-    for (int j = 0; j < x.q.size(); ++j) csv << ',' << x.q[j];
-    for (int j = 0; j < x.qd.size(); ++j) csv << ',' << x.qd[j];
-    for (int j = 0; j < ta.size(); ++j) csv << ',' << ta[j];
+    for (double v : {plant.Time(), x.X.p()[0], x.X.p()[1], x.X.p()[2], x.rpy.roll, x.rpy.pitch, x.rpy.yaw, V[1][0],
+                     V[1][1], V[1][2], V[0][0], V[0][1], V[0][2]})
+      rows_.Add(v);
+    for (int j = 0; j < x.q.size(); ++j) rows_.Add(x.q[j]);
+    for (int j = 0; j < x.qd.size(); ++j) rows_.Add(x.qd[j]);
+    for (int j = 0; j < ta.size(); ++j) rows_.Add(ta[j]);
     for (int i = 0; i < kNumLegs; ++i) {
-      const ContactSample c = plant.FootContact(ctrl.LegSet().Foot(i));
-      csv << ',' << c.normal_force << ',' << int(ctrl.Diagnostics().contact[i]);
+      rows_.Add(plant.FootContact(ctrl.LegSet().Foot(i)).normal_force);
+      rows_.Add(int(ctrl.Diagnostics().contact[i]));
     }
-    for (int i = 0; i < kNumLegs; ++i) csv << ',' << ctrl.Diagnostics().wcpg_phase[i];
-    csv << ',' << ctrl.Diagnostics().gain_phase[0] << '\n';
+    for (int i = 0; i < kNumLegs; ++i) rows_.Add(ctrl.Diagnostics().wcpg_phase[i]);
+    rows_.Add(ctrl.Diagnostics().gain_phase[0]);
+    rows_.EndRow();
     file_.Check();
   }
-  void Commit() { file_.Commit(); }
+  void Commit() {
+    rows_.Flush();
+    file_.Commit();
+  }
 
  private:
   AtomicFileWriter file_;
+  CsvRows rows_;
 };
 
 // Summary metrics: accumulates the figures of TrotSummary tick by tick and finishes them.
