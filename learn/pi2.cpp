@@ -257,6 +257,7 @@ int Pi2Problem::num_groups() const {
 }
 
 bool Pi2Optimizer::GroupActive(int group, int update) const {
+  if (!problem_.group_held.empty() && problem_.group_held[group]) return false;
   if (problem_.group_active_updates.empty()) return true;
   const int until = problem_.group_active_updates[group];
   return until <= 0 || update < until;
@@ -319,6 +320,11 @@ void Pi2Optimizer::Init() {
   Require(p.group_active_updates.empty() || static_cast<int>(p.group_active_updates.size()) == n_groups,
           "invalid Pi2Problem: group_active_updates has " + std::to_string(p.group_active_updates.size()) +
               " entries, expected one per group (" + std::to_string(n_groups) + ")");
+  Require(p.group_held.empty() || static_cast<int>(p.group_held.size()) == n_groups,
+          "invalid Pi2Problem: group_held has " + std::to_string(p.group_held.size()) +
+              " entries, expected one per group (" + std::to_string(n_groups) + ")");
+  Require(p.group_held.empty() || std::count(p.group_held.begin(), p.group_held.end(), false) > 0,
+          "invalid Pi2Problem: every group is held: nothing to learn");
   Require(n_groups == 1 || options_.mode == "episodic",
           "invalid Pi2Problem: parameter groups need mode \"episodic\"");
   if (p.block_sizes.empty()) p.block_sizes = {n};
@@ -665,7 +671,8 @@ Json Pi2Optimizer::ToJson() const {
                {"block_sizes", problem_.block_sizes},
                {"names", problem_.names},
                {"group_of", problem_.group_of},
-               {"group_active_updates", problem_.group_active_updates}};
+               {"group_active_updates", problem_.group_active_updates},
+               {"group_held", problem_.group_held}};
   Json elites = Json::array();
   for (const Elite& e : elites_) {
     Json je{{"theta", VectorToJson(e.theta)},
@@ -710,6 +717,7 @@ Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
     if (jp.contains("group_of")) opt.problem_.group_of = jp["group_of"].get<std::vector<int>>();
     if (jp.contains("group_active_updates"))
       opt.problem_.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
+    if (jp.contains("group_held")) opt.problem_.group_held = jp["group_held"].get<std::vector<bool>>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(wp + ".block_sizes/names/groups: " + e.what());
   }

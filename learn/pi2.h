@@ -62,7 +62,8 @@
 // adaptation, the summary's costs and weights and the ranking for reuse use the total `cost`;
 // so where a group's own cost conflicts with the total (rather than being a part of it, as the
 // WCPG cost is of the trot's total), elites that are best in total keep pulling that group:
-// use reused = 0 there.
+// use reused = 0 there.  A group in Pi2Problem::group_held is held from the start (what is learned
+// with it is then the effect of the other groups alone).
 //
 // Failed rollouts.  A cost that is NaN or +/-inf gets weight exactly 0; a diverged or fallen
 // rollout should still be reported with a large finite cost where possible.  If every rollout of
@@ -157,6 +158,9 @@ struct Pi2Problem {
   /// Per group: it is explored and updated in updates [0, active_updates[g]) only, then frozen at
   /// its mean (<= 0: always active).  Empty = all groups always active.
   std::vector<int> group_active_updates;
+  /// Per group: held at its initial mean for the whole run (never explored nor updated, as a
+  /// group whose schedule ends at update 0); at least one group must be free.  Empty = none held.
+  std::vector<bool> group_held;
   /// Number of groups (1 + the largest group_of entry; 1 when group_of is empty).
   int num_groups() const;
 };

@@ -80,6 +80,14 @@ uint64_t StartSeed(int seed, int update, int rollout) {
 
 // ------------------------------------------------------------------------------------------
 
+bool LearnOptions::Learns(int group) const {
+  const char* name = group == TrotParameterSpace::kWcpgGroup ? "wcpg" : "gains";
+  std::stringstream list(groups);
+  for (std::string g; std::getline(list, g, ',');)
+    if (g == name) return true;
+  return false;
+}
+
 bool LearnOptions::IsValid(std::string* why) const {
   // Fields only the learner has, then the PI2 options they map to, named as learn.<field>.
   if (!std::isfinite(speed) || speed < 0 || speed > 3) return Fail(why, "learn.speed must be in [0, 3] m/s");
@@ -88,6 +96,23 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (rollouts < 2 || rollouts > 10000) return Fail(why, "learn.rollouts must be in [2, 10000]");
   if (reused < -1 || 2 * reused > rollouts) return Fail(why, "learn.reused must be -1 (half) or in [0, rollouts/2]");
   if (wcpg_updates < 1) return Fail(why, "learn.wcpg_updates must be >= 1");
+  {
+    std::vector<std::string> names;
+    std::stringstream list(groups);
+    for (std::string g; std::getline(list, g, ',');) {
+      if (g != "wcpg" && g != "gains")
+        return Fail(why, "learn.groups: unknown group '" + g + "' (a comma list of wcpg, gains)");
+      if (std::find(names.begin(), names.end(), g) != names.end())
+        return Fail(why, "learn.groups names '" + g + "' twice");
+      names.push_back(g);
+    }
+    if (names.empty()) return Fail(why, "learn.groups must name at least one of wcpg, gains");
+    if (names == std::vector<std::string>{"wcpg"} && wcpg_updates < updates)
+      return Fail(why, "learn.groups = wcpg learns nothing after update learn.wcpg_updates = " +
+                           std::to_string(wcpg_updates) + " of learn.updates = " + std::to_string(updates) +
+                           ": give as many updates as the WCPG schedule (--updates " + std::to_string(wcpg_updates) +
+                           ") or lengthen it (learn.wcpg_updates)");
+  }
   if (!std::isfinite(episode) || episode <= 0 || episode > 1e4) return Fail(why, "learn.episode must be in (0, 1e4] s");
   if (!std::isfinite(settle) || settle < 0 || settle >= episode)
     return Fail(why, "learn.settle must be in [0, episode) s (got " + FormatNumber(settle) + " s with learn.episode " +
@@ -528,6 +553,8 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   problem.names = space_.names;
   problem.group_of = space_.group_of;
   problem.group_active_updates = {options_.wcpg_updates, 0};  // GAIN set: always
+  problem.group_held = {!options_.Learns(TrotParameterSpace::kWcpgGroup),
+                        !options_.Learns(TrotParameterSpace::kGainGroup)};
   LearnRunState st(Pi2Optimizer(problem, options_.ToPi2Options()));
   LearnResult result;
   if (store.Load(resume, &st)) result.resumed_from = st.opt.update();

@@ -76,6 +76,7 @@ struct LearnOptions {
   int rollouts = 10;
   int reused = -1;
   int wcpg_updates = 25;
+  std::string groups = "wcpg,gains";
   double episode = 6.0;
   double settle = 2.0;
   double eliteness = 10.0;
@@ -100,6 +101,7 @@ struct LearnOptions {
     v("rollouts", rollouts, "rollouts per update, reused ones included");
     v("reused", reused, "best rollouts carried into the next update, at most rollouts/2 (-1: rollouts/2)");
     v("wcpg_updates", wcpg_updates, "the WCPG set is explored only in the first this-many updates");
+    v("groups", groups, "parameter groups learned, a comma list of wcpg, gains; the others are held at the initial policy");
     v("episode", episode, "s, simulated time of one rollout");
     v("settle", settle, "s, the cost is measured after this");
     v("eliteness", eliteness, "h of the PI2 weights exp(-h (J - min)/(max - min))");
@@ -116,6 +118,8 @@ struct LearnOptions {
   }
   /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
+  /// Whether `groups` names this group of TrotParameterSpace (kWcpgGroup, kGainGroup).
+  bool Learns(int group) const;
   /// `reused` with -1 resolved to rollouts/2.
   int Reused() const { return reused < 0 ? rollouts / 2 : reused; }
   /// The PI2 options of the run: episodic, geometric schedule, reused samples re-evaluated, and

@@ -30,6 +30,10 @@ void RegisterLearn(CLI::App& root) {
   cmd->add_option("--seed", args->learn.seed, "random seed (learn.seed), >= 0")
       ->capture_default_str()
       ->check(CLI::Range(0, std::numeric_limits<int>::max()));
+  cmd->add_option("--groups", args->learn.groups,
+                  "parameter groups learned: wcpg, gains or wcpg,gains (learn.groups); the others are held at the "
+                  "initial policy")
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
   cmd->add_option("--params", args->params_file, "initial policy JSON (default: the RCF policy for --speed)");

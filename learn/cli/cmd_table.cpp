@@ -14,7 +14,7 @@ namespace gaitlab::cli {
 
 void RegisterTable(CLI::App& root) {
   struct Args : RobotArgs {
-    std::string speeds, out = "gait_table_out";
+    std::string speeds, out = "gait_table_out", groups = LearnOptions().groups;
     bool resume = false, quiet = false;
     int threads = 0;
   };
@@ -25,6 +25,10 @@ void RegisterTable(CLI::App& root) {
   cmd->add_option("--speeds", args->speeds, "speeds to learn: FIRST:LAST:STEP or a comma list (m/s); default: 8 round steps up to Froude number 0.7 "
                   "(HyQ: 0.25:2.0:0.25; `gaitlab info` prints a robot's)");
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
+  cmd->add_option("--groups", args->groups,
+                  "parameter groups learned: wcpg, gains or wcpg,gains (learn.groups); the others are held at the "
+                  "initial policy")
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_flag("--resume", args->resume, "continue a table run in --out (finished speeds are kept)");
   cmd->add_flag("--quiet", args->quiet, "no progress bars");
@@ -36,6 +40,7 @@ void RegisterTable(CLI::App& root) {
     TableJobOptions job;
     job.out_dir = args->out;
     job.resume = args->resume;
+    job.learn.groups = args->groups;
     job.threads = args->threads;
     job.progress = !args->quiet;
     job.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };

@@ -23,6 +23,8 @@ if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --out "$L" --quie
 expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 3 --rollouts 4 \
   --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
 expect_error "learn --seed -1" "--seed" "$G" learn --seed -1 --out "$T/s" --quiet
+expect_error "learn --groups with an unknown group" "learn.groups: unknown group 'impedance'" "$G" learn --groups wcpg,impedance --out "$T/g" --quiet
+expect_error "table --groups with an unknown group" "learn.groups" "$G" table --groups stiffness --speeds 0.5,1 --out "$T/tg" --quiet
 # a 2 s episode works: the settle time follows the episode when only --episode is given
 check "learn --episode 2 derives its settle time" "$G" learn --updates 1 --rollouts 2 --episode 2 \
   --set learn.validate=0 --out "$T/ep2" --quiet

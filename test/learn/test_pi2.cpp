@@ -223,6 +223,32 @@ TEST(Pi2, AGroupIsFrozenAtItsMeanAfterItsActiveUpdates) {
   EXPECT_EQ(back.problem().group_of, p.group_of);
 }
 
+// A held group never leaves its initial mean, in any sample, while the free group converges to
+// its minimiser as it would alone; and the held set survives a JSON round trip.
+TEST(Pi2, AHeldGroupStaysAtItsInitialMeanWhileTheOtherLearns) {
+  const Eigen::Vector3d start(0.5, -0.5, 0);
+  Pi2Problem p = ProblemAt(start);
+  p.group_of = {0, 0, 1};
+  p.group_held = {true, false};
+  Pi2Options o;
+  o.updates = 80;
+  o.noise_floor = 0.05;
+  Pi2Optimizer opt(p, o);
+  RunEpisodic(&opt, [&](const Eigen::VectorXd& x) {
+    EXPECT_EQ(x[0], start[0]);
+    EXPECT_EQ(x[1], start[1]);
+    return (x - Eigen::Vector3d(3, 3, 2)).squaredNorm();
+  });
+  EXPECT_EQ(opt.mean()[0], start[0]);
+  EXPECT_EQ(opt.mean()[1], start[1]);
+  EXPECT_NEAR(opt.mean()[2], 2.0, 0.05);
+  EXPECT_EQ(Pi2Optimizer::FromJson(opt.ToJson()).problem().group_held, p.group_held);
+  p.group_held = {true, true};
+  test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, o); }, {"every group is held"});
+  p.group_held = {true};
+  test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, o); }, {"group_held", "2"});
+}
+
 TEST(Pi2, GroupsNeedEpisodicModeAndAScheduleEntryPerGroup) {
   Pi2Problem p = ProblemAt(Eigen::Vector2d(0, 0));
   p.group_of = {0, 1};

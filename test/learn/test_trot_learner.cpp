@@ -292,6 +292,39 @@ TEST(TrotLearner, AFallingRolloutIsACostlySampleNotACrash) {
   EXPECT_GT(cn.total, w.fall);
 }
 
+// learn.groups: the held set leaves the run exactly where the initial policy had it, the learned
+// one moves.
+TEST(TrotLearner, AHeldGroupKeepsTheInitialPolicysValues) {
+  for (const std::string groups : {"gains", "wcpg"}) {
+    LearnOptions o = SmokeOptions();
+    o.updates = 2;
+    o.wcpg_updates = 2;
+    o.groups = groups;
+    const std::string dir = TempDir("groups_" + groups);
+    const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+    const TrotParameterSpace& s = learner.space();
+    const Eigen::VectorXd learned = s.ToVector(learner.Run(dir, false, 2, false).policy);
+    const bool wcpg_held = groups == "gains";
+    double moved_wcpg = 0, moved_gains = 0;
+    for (int j = 0; j < s.size(); ++j) {
+      const bool is_wcpg = j < TrotParameterSpace::kNumWcpg;
+      if (is_wcpg == wcpg_held) {
+        EXPECT_EQ(learned[j], s.initial[j]) << groups << " " << s.names[j];
+      }
+      (is_wcpg ? moved_wcpg : moved_gains) += std::abs(learned[j] - s.initial[j]);
+    }
+    EXPECT_GT(wcpg_held ? moved_gains : moved_wcpg, 0) << groups;
+  }
+  LearnOptions bad = SmokeOptions();
+  bad.groups = "wcpg,stiffness";
+  test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), bad); },
+                               {"learn.groups", "stiffness"});
+  bad.groups = "wcpg";
+  bad.updates = 4;  // the WCPG schedule is 2
+  test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), bad); },
+                               {"learn.groups", "wcpg_updates"});
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
