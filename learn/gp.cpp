@@ -387,22 +387,37 @@ GaussianProcess GaussianProcess::Build(const GpData& data, const GpOptions& opti
   return gp;
 }
 
+std::vector<std::vector<Eigen::Index>> GaussianProcess::HyperparameterGroups(bool shared) const {
+  std::vector<std::vector<Eigen::Index>> groups;
+  for (Eigen::Index d = 0; d < targets_.cols(); ++d) {
+    if (constant_[d]) continue;
+    if (shared && !groups.empty()) {
+      groups.front().push_back(d);
+    } else {
+      groups.push_back({d});
+    }
+  }
+  return groups;
+}
+
+double GaussianProcess::NegativeLogPosteriorOf(const std::vector<Eigen::Index>& group, const GpHyperparameters& h,
+                                               const GpOptions& options) const {
+  Eigen::MatrixXd Y(inputs_.size(), static_cast<Eigen::Index>(group.size()));
+  for (size_t k = 0; k < group.size(); ++k) Y.col(static_cast<Eigen::Index>(k)) = standardised_.col(group[k]);
+  const NegativeLogPosterior f(inputs_, Y, MakePrior(options, max_input() - min_input()), options.noise_variance_floor);
+  const Eigen::Vector3d theta = h.ToLog();
+  double value = std::numeric_limits<double>::infinity();
+  if (!f.Evaluate(theta.data(), &value, nullptr)) return std::numeric_limits<double>::infinity();
+  return value;
+}
+
 GaussianProcess GaussianProcess::Fit(const GpData& data, const GpOptions& options) {
   GaussianProcess gp = Build(data, options);
   const Eigen::Index D = gp.targets_.cols();
   const LogPrior prior = MakePrior(options, gp.max_input() - gp.min_input());
   const std::vector<Eigen::Vector3d> starts = StartingPoints(options, prior);
 
-  // Groups of outputs that share one set of hyperparameters (constant outputs are not fitted).
-  std::vector<std::vector<Eigen::Index>> groups;
-  for (Eigen::Index d = 0; d < D; ++d) {
-    if (gp.constant_[d]) continue;
-    if (options.shared_hyperparameters && !groups.empty()) {
-      groups.front().push_back(d);
-    } else {
-      groups.push_back({d});
-    }
-  }
+  const std::vector<std::vector<Eigen::Index>> groups = gp.HyperparameterGroups(options.shared_hyperparameters);
 
   ceres::GradientProblemSolver::Options solver;
   solver.line_search_direction_type = ceres::LBFGS;
@@ -498,9 +513,19 @@ GaussianProcess GaussianProcess::WithHyperparameters(const GpData& data,
                                 : "hyperparameters given, not fitted";
   }
   gp.Factorise();
+  // The objective means what it means after Fit: the negative log posterior of the group's
+  // hyperparameters (one group of all outputs when they share one set, as Fit would fit them).
+  bool all_equal = true;
+  for (const GpHyperparameters& h : hyperparameters)
+    all_equal = all_equal && h.length_scale == hyperparameters[0].length_scale &&
+                h.signal_variance == hyperparameters[0].signal_variance &&
+                h.noise_variance == hyperparameters[0].noise_variance;
+  for (const auto& group : gp.HyperparameterGroups(options.shared_hyperparameters && all_equal)) {
+    const double objective = gp.NegativeLogPosteriorOf(group, gp.hyper_[static_cast<size_t>(group[0])], options);
+    for (Eigen::Index d : group) gp.summaries_[static_cast<size_t>(d)].objective = objective;
+  }
   for (size_t d = 0; d < D; ++d) {
     GpFitSummary& s = gp.summaries_[d];
-    s.objective = -s.log_marginal_likelihood;
     const GpHyperparameters& h = gp.hyper_[d];
     if (!gp.constant_[d] && h.noise_variance > 0) {
       s.gradient_check_error =

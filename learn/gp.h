@@ -147,7 +147,10 @@ struct GpFitSummary {
   bool fitted{false};                ///< false when the hyperparameters were given (WithHyperparameters) or constant
   GpHyperparameters hyperparameters;
   double log_marginal_likelihood{0.0};  ///< this output's log p(y_d | v, theta) at the result (standardised, no prior)
-  double objective{0.0};                ///< minimised -log posterior of its fit (summed over the group in shared mode)
+  /// -log posterior (up to a constant) of its hyperparameters: the minimised value after Fit; the
+  /// same function at the given values after WithHyperparameters (+inf for a noise variance of 0).
+  /// Shared hyperparameters: summed over the group's outputs, with the prior counted once.
+  double objective{0.0};
   std::string termination_type;         ///< Ceres termination type of the best start (CONVERGENCE, NO_CONVERGENCE, ...)
   std::string message;                  ///< Ceres message of the best start
   std::string brief_report;             ///< Ceres BriefReport() of the best start
@@ -250,6 +253,11 @@ class GaussianProcess {
   static GaussianProcess Build(const GpData& data, const GpOptions& options);
   void Standardise();         // standardised_ from targets_, mean_, scale_, constant_
   void Factorise();           // Cholesky factors, alphas and per-output LMLs from hyperparameters
+  // Outputs fitted together (one group of every non-constant output when shared, else one each).
+  std::vector<std::vector<Eigen::Index>> HyperparameterGroups(bool shared) const;
+  // -log posterior of hyperparameters h for a group of outputs (Fit's objective).
+  double NegativeLogPosteriorOf(const std::vector<Eigen::Index>& group, const GpHyperparameters& h,
+                                const GpOptions& options) const;
   void ComputeLooSummaries();
   void RequireModel(const char* what) const;
 

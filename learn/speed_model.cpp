@@ -300,12 +300,14 @@ SpeedModelSummary SpeedModel::Summary() const {
     SpeedGroupSummary gs;
     gs.group = SpeedGroupName(g);
     gs.outputs = gp.num_outputs();
+    gs.shared = gp.options().shared_hyperparameters;
     bool first = true;
     for (const GpFitSummary& o : gp.summaries()) {
       if (o.constant_target) {
         ++gs.constant_outputs;
         continue;
       }
+      if (!gs.shared) gs.per_output.push_back({o.output_name, o.hyperparameters, o.log_marginal_likelihood});
       if (first) {
         gs.hyperparameters = o.hyperparameters;
         gs.termination_type = o.termination_type;
@@ -342,12 +344,26 @@ std::string SpeedModelSummary::Report() const {
   out += line;
   out += "\ngroup  outputs  constant  length scale (m/s)  sf2       sn2       LML        grad err  Ceres\n";
   for (const SpeedGroupSummary& g : groups) {
-    std::snprintf(line, sizeof line, "%-6s %7d  %8d  %18.4g  %-8.3g  %-8.3g  %-9.4g  %-8.1e  %s (%d it)\n",
-                  g.group.c_str(), g.outputs, g.constant_outputs, g.hyperparameters.length_scale,
-                  g.hyperparameters.signal_variance, g.hyperparameters.noise_variance, g.log_marginal_likelihood,
-                  g.gradient_check_error, g.termination_type.empty() ? "-" : g.termination_type.c_str(),
-                  g.iterations);
+    if (g.shared) {
+      std::snprintf(line, sizeof line, "%-6s %7d  %8d  %18.4g  %-8.3g  %-8.3g  %-9.4g  %-8.1e  %s (%d it)\n",
+                    g.group.c_str(), g.outputs, g.constant_outputs, g.hyperparameters.length_scale,
+                    g.hyperparameters.signal_variance, g.hyperparameters.noise_variance, g.log_marginal_likelihood,
+                    g.gradient_check_error, g.termination_type.empty() ? "-" : g.termination_type.c_str(),
+                    g.iterations);
+      out += line;
+      continue;
+    }
+    // Each output its own hyperparameters: a row per output, the group's totals on its own row.
+    std::snprintf(line, sizeof line, "%-6s %7d  %8d  %18s  %-8s  %-8s  %-9.4g  %-8.1e  per output, below\n",
+                  g.group.c_str(), g.outputs, g.constant_outputs, "-", "-", "-", g.log_marginal_likelihood,
+                  g.gradient_check_error);
     out += line;
+    for (const SpeedGroupSummary::Output& o : g.per_output) {
+      std::snprintf(line, sizeof line, "  %-14s %10s  %18.4g  %-8.3g  %-8.3g  %-9.4g\n", o.name.c_str(), "",
+                    o.hyperparameters.length_scale, o.hyperparameters.signal_variance,
+                    o.hyperparameters.noise_variance, o.log_marginal_likelihood);
+      out += line;
+    }
   }
   out += "\nleave-one-speed-out error (each learned speed predicted from the others)\n";
   out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2\n";
@@ -363,16 +379,29 @@ std::string SpeedModelSummary::Report() const {
 Json SpeedModelSummary::ToJson() const {
   Json groups_j = Json::array();
   for (const SpeedGroupSummary& g : groups) {
-    groups_j.push_back(Json{{"group", g.group},
-                            {"outputs", g.outputs},
-                            {"constant_outputs", g.constant_outputs},
-                            {"length_scale", g.hyperparameters.length_scale},
-                            {"signal_variance", g.hyperparameters.signal_variance},
-                            {"noise_variance", g.hyperparameters.noise_variance},
-                            {"log_marginal_likelihood", g.log_marginal_likelihood},
-                            {"gradient_check_error", g.gradient_check_error},
-                            {"termination_type", g.termination_type},
-                            {"iterations", g.iterations}});
+    Json j{{"group", g.group},
+           {"outputs", g.outputs},
+           {"constant_outputs", g.constant_outputs},
+           {"shared_hyperparameters", g.shared},
+           {"log_marginal_likelihood", g.log_marginal_likelihood},
+           {"gradient_check_error", g.gradient_check_error},
+           {"termination_type", g.termination_type},
+           {"iterations", g.iterations}};
+    if (g.shared) {  // one set for the group; otherwise each output's, and none for the group
+      j["length_scale"] = g.hyperparameters.length_scale;
+      j["signal_variance"] = g.hyperparameters.signal_variance;
+      j["noise_variance"] = g.hyperparameters.noise_variance;
+    } else {
+      Json outs = Json::array();
+      for (const SpeedGroupSummary::Output& o : g.per_output)
+        outs.push_back(Json{{"name", o.name},
+                            {"length_scale", o.hyperparameters.length_scale},
+                            {"signal_variance", o.hyperparameters.signal_variance},
+                            {"noise_variance", o.hyperparameters.noise_variance},
+                            {"log_marginal_likelihood", o.log_marginal_likelihood}});
+      j["per_output"] = outs;
+    }
+    groups_j.push_back(j);
   }
   Json params_j = Json::array();
   for (const SpeedParameterLoo& p : parameters) {

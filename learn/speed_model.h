@@ -156,7 +156,15 @@ struct SpeedGroupSummary {
   std::string group;
   int outputs{0};                  ///< parameters in the group
   int constant_outputs{0};         ///< of them constant over the learned speeds (not fitted)
-  GpHyperparameters hyperparameters;  ///< shared (of the first fitted output if not shared)
+  bool shared{true};               ///< one set of hyperparameters for the group (GpOptions::shared_hyperparameters)
+  GpHyperparameters hyperparameters;  ///< the shared set (of the first fitted output if not shared: see per_output)
+  /// Not shared: each fitted output's own set and log marginal likelihood, in output order.
+  struct Output {
+    std::string name;
+    GpHyperparameters hyperparameters;
+    double log_marginal_likelihood{0.0};
+  };
+  std::vector<Output> per_output;
   double log_marginal_likelihood{0.0};  ///< summed over the group's outputs (standardised units)
   double gradient_check_error{0.0};     ///< worst over the group (see CheckGpGradient)
   std::string termination_type;         ///< Ceres outcome of the best start ("" if nothing fitted)

@@ -226,6 +226,30 @@ TEST(GpFit, TheResultIsAnOptimumOfTheLikelihoodPlusPriors) {
   }
 }
 
+// `objective` means one thing: WithHyperparameters at the fitted values reports the value Fit
+// minimised (shared and per-output), not the bare -log likelihood.
+TEST(GpFit, GivenHyperparametersReportTheSameObjectiveAsTheFitThatFoundThem) {
+  const Synthetic s = MakeSynthetic({0.25, 1.0}, 11u);
+  for (bool shared : {true, false}) {
+    GpOptions o;
+    o.shared_hyperparameters = shared;
+    const GaussianProcess fit = GaussianProcess::Fit(s.data, o);
+    std::vector<GpHyperparameters> h;
+    for (int d = 0; d < fit.num_outputs(); ++d) h.push_back(fit.hyperparameters(d));
+    if (shared) h.resize(1);
+    const GaussianProcess given = GaussianProcess::WithHyperparameters(s.data, h, o);
+    double lml_sum = 0;
+    for (int d = 0; d < fit.num_outputs(); ++d) lml_sum += given.summaries()[d].log_marginal_likelihood;
+    for (int d = 0; d < fit.num_outputs(); ++d) {
+      const double a = fit.summaries()[d].objective, b = given.summaries()[d].objective;
+      EXPECT_NEAR(b, a, 1e-9 * (1 + std::abs(a))) << "shared " << shared << " output " << d;
+      // It carries the prior's penalty on top of the -log likelihood (of the group when shared).
+      const double nll = -(shared ? lml_sum : given.summaries()[d].log_marginal_likelihood);
+      EXPECT_GT(b - nll, 1e-6) << "shared " << shared << " output " << d;
+    }
+  }
+}
+
 TEST(GpFit, IsDeterministicForAGivenSeed) {
   const Synthetic s = MakeSynthetic({0.4, 0.4}, 5u);
   EXPECT_EQ(GaussianProcess::Fit(s.data).ToJson().dump(), GaussianProcess::Fit(s.data).ToJson().dump());

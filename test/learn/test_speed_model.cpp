@@ -282,7 +282,22 @@ TEST(SpeedModel, SummaryReportsEachGroupAndTheLeaveOneSpeedOutErrorOfEveryParame
       EXPECT_LT(p->relative, 0.1) << p->name;  // smooth schedules: LOO within 10% of the spread
     }
   }
+  // The WCPG group fits each parameter its own hyperparameters (the default): the summary says
+  // so and gives each one's, not the first's as the group's.
+  const SpeedGroupSummary& w = s.groups[kGroupWcpg];
+  EXPECT_FALSE(w.shared);
+  EXPECT_TRUE(s.groups[kGroupKp].shared && s.groups[kGroupKp].per_output.empty());
+  ASSERT_EQ(static_cast<int>(w.per_output.size()), model.group(kGroupWcpg).num_outputs() - w.constant_outputs);
+  for (size_t k = 0; k < w.per_output.size(); ++k) {
+    const int d = static_cast<int>(k);  // the WCPG set has no constant output here
+    EXPECT_EQ(w.per_output[k].name, model.group(kGroupWcpg).output_names()[d]);
+    EXPECT_EQ(w.per_output[k].hyperparameters.length_scale, model.group(kGroupWcpg).hyperparameters(d).length_scale);
+  }
+  const Json wj = s.ToJson()["groups"][kGroupWcpg];
+  EXPECT_FALSE(wj.contains("length_scale"));
+  EXPECT_EQ(wj["per_output"].size(), w.per_output.size());
   const std::string report = s.Report();
+  EXPECT_NE(report.find("per output, below"), std::string::npos);
   EXPECT_NE(report.find("kp_kfe[3]"), std::string::npos);
   EXPECT_NE(report.find("leave-one-speed-out"), std::string::npos);
   EXPECT_EQ(s.ToJson()["parameters"].size(), model.ParameterNames().size());
