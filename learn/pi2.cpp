@@ -37,12 +37,6 @@ double Reflect(double x, double lo, double hi) {
   return 2.0 * hi - x;              // only `hi` is finite here
 }
 
-void ApplyBounds(const Pi2Problem& p, const std::string& mode, Eigen::VectorXd* x) {
-  for (int j = 0; j < x->size(); ++j) {
-    double& v = (*x)[j];
-    v = mode == "clip" ? std::clamp(v, p.lower[j], p.upper[j]) : Reflect(v, p.lower[j], p.upper[j]);
-  }
-}
 
 // Symmetrises C and bounds its eigenvalues (or diagonal) to [lo^2, hi^2].
 Eigen::MatrixXd BoundCovariance(const Eigen::MatrixXd& c_in, double lo, double hi,
@@ -252,16 +246,25 @@ Eigen::VectorXd Pi2TemporalAverage(const Eigen::MatrixXd& step_updates,
 // ------------------------------------------------------------------------------------------
 // Optimizer
 
+void ApplyBounds(const Pi2Problem& p, const std::string& mode, Eigen::VectorXd* x) {
+  for (int j = 0; j < x->size(); ++j) {
+    double& v = (*x)[j];
+    v = mode == "clip" ? std::clamp(v, p.lower[j], p.upper[j]) : Reflect(v, p.lower[j], p.upper[j]);
+  }
+}
+
 int Pi2Problem::num_groups() const {
   return group_of.empty() ? 1 : 1 + *std::max_element(group_of.begin(), group_of.end());
 }
 
-bool Pi2Optimizer::GroupActive(int group, int update) const {
-  if (!problem_.group_held.empty() && problem_.group_held[group]) return false;
-  if (problem_.group_active_updates.empty()) return true;
-  const int until = problem_.group_active_updates[group];
+bool GroupActive(const Pi2Problem& p, int group, int update) {
+  if (!p.group_held.empty() && p.group_held[group]) return false;
+  if (p.group_active_updates.empty()) return true;
+  const int until = p.group_active_updates[group];
   return until <= 0 || update < until;
 }
+
+bool Pi2Optimizer::GroupActive(int group, int update) const { return gaitlab::GroupActive(problem_, group, update); }
 
 int Pi2Optimizer::GroupOf(int j) const { return problem_.group_of.empty() ? 0 : problem_.group_of[j]; }
 
@@ -278,7 +281,11 @@ void Pi2Optimizer::Init() {
   std::string why;
   const bool valid = options_.IsValid(&why);  // before `why` is read below
   Require(valid, "invalid Pi2Options: " + why);
-  Pi2Problem& p = problem_;
+  CompleteProblem(&problem_, options_.mode == "episodic");
+}
+
+void CompleteProblem(Pi2Problem* problem, bool groups_allowed) {
+  Pi2Problem& p = *problem;
   const int n = static_cast<int>(p.initial_mean.size());
   Require(n >= 1, "invalid Pi2Problem: initial_mean is empty");
   auto name = [&p](int j) {
@@ -325,7 +332,7 @@ void Pi2Optimizer::Init() {
               " entries, expected one per group (" + std::to_string(n_groups) + ")");
   Require(p.group_held.empty() || std::count(p.group_held.begin(), p.group_held.end(), false) > 0,
           "invalid Pi2Problem: every group is held: nothing to learn");
-  Require(n_groups == 1 || options_.mode == "episodic",
+  Require(n_groups == 1 || groups_allowed,
           "invalid Pi2Problem: parameter groups need mode \"episodic\"");
   if (p.block_sizes.empty()) p.block_sizes = {n};
   int total = 0;
@@ -663,16 +670,44 @@ std::vector<Pi2UpdateSummary> Pi2Optimizer::Optimize(const Pi2CostFunction& cost
 // ------------------------------------------------------------------------------------------
 // Checkpoint state
 
+void RequireStateHeader(const Json& state, const std::string& where, const std::string& format) {
+  Require(state.is_object(), where + " must be a JSON object");
+  Require(JsonField(state, "format", where) == format, where + ": format must be \"" + format + "\"");
+  Require(JsonInt(state, "version", where) == 1, where + ": unsupported version");
+}
+
+Json ProblemToJson(const Pi2Problem& p) {
+  return Json{{"initial_mean", VectorToJson(p.initial_mean)},
+              {"scale", VectorToJson(p.scale)},
+              {"lower", VectorToJson(p.lower)},
+              {"upper", VectorToJson(p.upper)},
+              {"block_sizes", p.block_sizes},
+              {"names", p.names},
+              {"group_of", p.group_of},
+              {"group_active_updates", p.group_active_updates},
+              {"group_held", p.group_held}};
+}
+
+Pi2Problem ProblemFromJson(const Json& jp, const std::string& wp) {
+  Pi2Problem p;
+  p.initial_mean = JsonToVector(JsonField(jp, "initial_mean", wp), wp + ".initial_mean");
+  p.scale = JsonToVector(JsonField(jp, "scale", wp), wp + ".scale");
+  p.lower = VectorWithInfFromJson(JsonField(jp, "lower", wp), wp + ".lower");
+  p.upper = VectorWithInfFromJson(JsonField(jp, "upper", wp), wp + ".upper");
+  try {
+    p.block_sizes = JsonField(jp, "block_sizes", wp).get<std::vector<int>>();
+    p.names = JsonField(jp, "names", wp).get<std::vector<std::string>>();
+    if (jp.contains("group_of")) p.group_of = jp["group_of"].get<std::vector<int>>();
+    if (jp.contains("group_active_updates")) p.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
+    if (jp.contains("group_held")) p.group_held = jp["group_held"].get<std::vector<bool>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(wp + ".block_sizes/names/groups: " + e.what());
+  }
+  return p;
+}
+
 Json Pi2Optimizer::ToJson() const {
-  Json problem{{"initial_mean", VectorToJson(problem_.initial_mean)},
-               {"scale", VectorToJson(problem_.scale)},
-               {"lower", VectorToJson(problem_.lower)},
-               {"upper", VectorToJson(problem_.upper)},
-               {"block_sizes", problem_.block_sizes},
-               {"names", problem_.names},
-               {"group_of", problem_.group_of},
-               {"group_active_updates", problem_.group_active_updates},
-               {"group_held", problem_.group_held}};
+  const Json problem = ProblemToJson(problem_);
   Json elites = Json::array();
   for (const Elite& e : elites_) {
     Json je{{"theta", VectorToJson(e.theta)},
@@ -693,9 +728,7 @@ Json Pi2Optimizer::ToJson() const {
 
 Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
   const std::string where = "PI2 state";
-  Require(state.is_object(), where + " must be a JSON object");
-  Require(JsonField(state, "format", where) == "gaitlab.pi2_state", where + ": format must be \"gaitlab.pi2_state\"");
-  Require(JsonInt(state, "version", where) == 1, where + ": unsupported version");
+  RequireStateHeader(state, where, "gaitlab.pi2_state");
   Pi2Optimizer opt;
   try {
     gaitlab::FromJson(JsonField(state, "options", where), "pi2", &opt.options_);
@@ -705,22 +738,7 @@ Pi2Optimizer Pi2Optimizer::FromJson(const Json& state) {
     if (!opt.options_.IsValid(&why)) throw Error(where + ": invalid options: " + why);
     throw;
   }
-  const std::string wp = where + ".problem";
-  const Json& jp = JsonField(state, "problem", where);
-  opt.problem_.initial_mean = JsonToVector(JsonField(jp, "initial_mean", wp), wp + ".initial_mean");
-  opt.problem_.scale = JsonToVector(JsonField(jp, "scale", wp), wp + ".scale");
-  opt.problem_.lower = VectorWithInfFromJson(JsonField(jp, "lower", wp), wp + ".lower");
-  opt.problem_.upper = VectorWithInfFromJson(JsonField(jp, "upper", wp), wp + ".upper");
-  try {
-    opt.problem_.block_sizes = JsonField(jp, "block_sizes", wp).get<std::vector<int>>();
-    opt.problem_.names = JsonField(jp, "names", wp).get<std::vector<std::string>>();
-    if (jp.contains("group_of")) opt.problem_.group_of = jp["group_of"].get<std::vector<int>>();
-    if (jp.contains("group_active_updates"))
-      opt.problem_.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
-    if (jp.contains("group_held")) opt.problem_.group_held = jp["group_held"].get<std::vector<bool>>();
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(wp + ".block_sizes/names/groups: " + e.what());
-  }
+  opt.problem_ = ProblemFromJson(JsonField(state, "problem", where), where + ".problem");
   opt.Init();
   const int n = static_cast<int>(opt.problem_.initial_mean.size());
   opt.update_ = JsonInt(state, "update", where, 0);

@@ -71,12 +71,14 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "lib/config.h"
+#include "lib/json.h"
 
 namespace gaitlab {
 
@@ -165,6 +167,20 @@ struct Pi2Problem {
   int num_groups() const;
 };
 
+/// Fills a problem's defaults (scale 1, unbounded, one block) and checks it; throws Error naming
+/// the parameter or field.  `groups_allowed`: more than one group is accepted (episodic updates).
+void CompleteProblem(Pi2Problem* problem, bool groups_allowed = true);
+/// Whether group g is explored and updated at update u (its schedule, and not held).
+bool GroupActive(const Pi2Problem& problem, int group, int update);
+/// Folds x back into the problem's box: "reflect" at the bounds or "clip" onto them.
+void ApplyBounds(const Pi2Problem& problem, const std::string& mode, Eigen::VectorXd* x);
+/// The problem as JSON (infinite bounds as "inf"/"-inf") and back; FromJson names bad keys
+/// under `where`.  The result of ProblemFromJson still needs CompleteProblem.
+Json ProblemToJson(const Pi2Problem& problem);
+/// Checks an optimiser state's header: a JSON object with this "format" and "version" 1.
+void RequireStateHeader(const Json& state, const std::string& where, const std::string& format);
+Pi2Problem ProblemFromJson(const Json& json, const std::string& where);
+
 /// One rollout's outcome, as the caller hands it back.
 struct Pi2RolloutCost {
   double cost = 0.0;              ///< episodic: total cost J_k of the rollout (ranks the rollouts for reuse)
@@ -223,10 +239,32 @@ struct Pi2RolloutInfo {
 /// independent of the thread count.  May throw; Optimize rethrows the lowest slot's exception.
 using Pi2CostFunction =
     std::function<Pi2RolloutCost(const Eigen::VectorXd& theta, const Pi2RolloutInfo& info)>;
+/// The ask/evaluate/tell interface of the learner's black-box optimisers: PI2 (with or without
+/// covariance adaptation, here) and CMA-ES (learn/cmaes.h).  Both take the same problem, hand out
+/// the same samples and take the same rollout results, so the learner and its checkpoints work
+/// with either; OptimizerFromJson (learn/cmaes.h) restores either from its ToJson().
+class EpisodicOptimizer {
+ public:
+  virtual ~EpisodicOptimizer() = default;
+  /// Number of updates done, i.e. the index of the pending update.
+  virtual int update() const = 0;
+  /// All updates done.
+  virtual bool done() const = 0;
+  /// Current mean (the policy to use).
+  virtual const Eigen::VectorXd& mean() const = 0;
+  /// The samples of the pending update, a pure function of (state, seed, update, rollout).
+  virtual const std::vector<Pi2Sample>& Samples() const = 0;
+  /// Consumes one result per sample (episodic: `cost` ranks them) and moves to the next update.
+  virtual Pi2UpdateSummary Update(const std::vector<Pi2RolloutCost>& results) = 0;
+  /// The complete state between two updates; OptimizerFromJson restores it bit-exactly.
+  virtual Json ToJson() const = 0;
+  virtual std::unique_ptr<EpisodicOptimizer> Clone() const = 0;
+};
+
 class Pi2Optimizer;
 using Pi2UpdateCallback = std::function<void(const Pi2Optimizer&, const Pi2UpdateSummary&)>;
 
-class Pi2Optimizer {
+class Pi2Optimizer final : public EpisodicOptimizer {
  public:
   /// Throws Error naming the field if the options or the problem are invalid.
   Pi2Optimizer(Pi2Problem problem, Pi2Options options);
@@ -236,11 +274,11 @@ class Pi2Optimizer {
   const Pi2Problem& problem() const { return problem_; }
   int dimension() const { return static_cast<int>(mean_.size()); }
   /// Number of updates done, i.e. the index of the pending update.
-  int update() const { return update_; }
+  int update() const override { return update_; }
   /// update() >= options().updates.
-  bool done() const { return update_ >= options_.updates; }
+  bool done() const override { return update_ >= options_.updates; }
   /// Current mean (the policy to use).
-  const Eigen::VectorXd& mean() const { return mean_; }
+  const Eigen::VectorXd& mean() const override { return mean_; }
   /// Exploration covariance of the pending update, parameter units: S C S.
   Eigen::MatrixXd Covariance() const;
   /// The same in scaled units (C).
@@ -248,12 +286,12 @@ class Pi2Optimizer {
 
   /// The K samples of the pending update: reused ones first, then fresh ones, whose noise is
   /// drawn from RandomStream(seed, 1, update, rollout).
-  const std::vector<Pi2Sample>& Samples() const { return samples_; }
+  const std::vector<Pi2Sample>& Samples() const override { return samples_; }
 
   /// Consumes one result per sample of Samples() (entries whose sample has
   /// needs_evaluation == false are ignored) and moves to the next update.
   /// Throws Error if a result has the wrong shape (size, step count, basis columns).
-  Pi2UpdateSummary Update(const std::vector<Pi2RolloutCost>& results);
+  Pi2UpdateSummary Update(const std::vector<Pi2RolloutCost>& results) override;
 
   /// Runs updates until done(): evaluates the samples of each update on `threads` std::threads
   /// (0 = one per core) and calls `on_update` after each.  Results are bit-identical for any
@@ -263,9 +301,10 @@ class Pi2Optimizer {
 
   /// The complete state between two updates (options, problem, update, mean, covariance,
   /// reused samples).  Doubles are written so that they read back bit-exactly.
-  Json ToJson() const;
+  Json ToJson() const override;
   /// Restores ToJson()'s output; throws Error naming the missing or bad key.
   static Pi2Optimizer FromJson(const Json& state);
+  std::unique_ptr<EpisodicOptimizer> Clone() const override { return std::make_unique<Pi2Optimizer>(*this); }
 
  private:
   struct Elite {

@@ -9,6 +9,7 @@
 #include <regex>
 #include <sstream>
 
+#include "learn/cmaes.h"
 #include "lib/dir_lock.h"
 #include "lib/error.h"
 #include "lib/format.h"
@@ -128,6 +129,8 @@ bool LearnOptions::IsValid(std::string* why) const {
   // Pi2Options::IsValid's reasons start with the field name, which is the same here.
   std::string pi2_why;
   if (!ToPi2Options().IsValid(&pi2_why)) return Fail(why, "learn." + pi2_why);
+  if (optimizer != "pi2" && optimizer != "pi2_cma" && optimizer != "cmaes")
+    return Fail(why, "learn.optimizer must be pi2, pi2_cma or cmaes (got \"" + optimizer + "\")");
   return true;
 }
 
@@ -145,7 +148,17 @@ Pi2Options LearnOptions::ToPi2Options() const {
   po.noise_schedule = "geometric";
   po.noise_decay = noise_decay;
   po.noise_floor = noise_floor;
+  po.covariance_adaptation = optimizer == "pi2_cma";
   return po;
+}
+
+CmaEsOptions LearnOptions::ToCmaEsOptions() const {
+  CmaEsOptions co;
+  co.rollouts = rollouts;
+  co.updates = updates;
+  co.seed = seed;
+  co.initial_stddev = initial_stddev;
+  return co;
 }
 
 double LearnOptions::DefaultSettle(double episode) { return std::min(2.0, 2.0 * episode / 3.0); }
@@ -334,8 +347,8 @@ TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed,
 // The run: its state, checkpoint store, progress bar, update loop and final validation
 
 struct LearnRunState {
-  explicit LearnRunState(Pi2Optimizer o) : opt(std::move(o)) {}
-  Pi2Optimizer opt;
+  explicit LearnRunState(std::unique_ptr<EpisodicOptimizer> o) : opt(std::move(o)) {}
+  std::unique_ptr<EpisodicOptimizer> opt;
   bool have_weights = false;      // false until the first batch measured the initial policy
   TrotCostTerms initial_terms;    // the initial policy's noiseless terms (fallback of early falls)
   TrotCostWeights weights;        // frozen after the first batch
@@ -419,7 +432,7 @@ void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
                 {"config", config_},
                 {"initial_terms", ToJson(st.initial_terms)},
                 {"weights", ToJson(st.weights)},
-                {"optimizer", st.opt.ToJson()},
+                {"optimizer", st.opt->ToJson()},
                 {"curve", st.curve_json},
                 {"snapshots", snaps},
                 {"wall_time", wall_now}};
@@ -444,7 +457,7 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
       throw Error(path_ + ": written with other settings (first difference: config" + key +
                   "); resume with the same options or choose another --out");
     }
-    st->opt = Pi2Optimizer::FromJson(ck.at("optimizer"));
+    st->opt = OptimizerFromJson(ck.at("optimizer"));
     st->initial_terms = TermsFromJson(ck.at("initial_terms"));
     FromJson(ck.at("weights"), "weights", &st->weights);
     st->have_weights = true;
@@ -463,7 +476,7 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
 LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnProgress* progress) const {
   // One update: evaluates the pending samples and the current mean (noiseless) in one batch, then
   // hands the weighted costs to PI2 (after the last update, only the final mean is evaluated).
-  Pi2Optimizer& opt = st->opt;
+  EpisodicOptimizer& opt = *st->opt;
   const int u = opt.update();
   const bool last = opt.done();
   const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
@@ -555,13 +568,16 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   problem.group_active_updates = {options_.wcpg_updates, 0};  // GAIN set: always
   problem.group_held = {!options_.Learns(TrotParameterSpace::kWcpgGroup),
                         !options_.Learns(TrotParameterSpace::kGainGroup)};
-  LearnRunState st(Pi2Optimizer(problem, options_.ToPi2Options()));
+  LearnRunState st(options_.optimizer == "cmaes"
+                        ? std::unique_ptr<EpisodicOptimizer>(
+                              std::make_unique<CmaEsOptimizer>(problem, options_.ToCmaEsOptions()))
+                        : std::make_unique<Pi2Optimizer>(problem, options_.ToPi2Options()));
   LearnResult result;
-  if (store.Load(resume, &st)) result.resumed_from = st.opt.update();
+  if (store.Load(resume, &st)) result.resumed_from = st.opt->update();
 
   const int n_updates = options_.updates;
   std::unique_ptr<LearnProgress> progress;
-  if (show_progress) progress = std::make_unique<LearnProgress>(options_.speed, n_updates, st.opt.update());
+  if (show_progress) progress = std::make_unique<LearnProgress>(options_.speed, n_updates, st.opt->update());
   while (static_cast<int>(st.curve_json.size()) <= n_updates && !result.stopped) {
     LearningCurveRow row = RunUpdate(&st, threads, progress.get());
     row.wall_time = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -576,7 +592,7 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   result.weights = st.weights;
   for (const Json& r : st.curve_json) result.curve.push_back(RowFromJson(r, result.weights));
   result.snapshots = st.snapshots;
-  result.policy = space_.ToPolicy(st.opt.mean());
+  result.policy = space_.ToPolicy(st.opt->mean());
   const double session = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   result.rollouts_per_second = session > 0 ? st.rollouts_run / session : 0;
   if (options_.validate > 0 && !result.stopped) Validate(threads, &result);

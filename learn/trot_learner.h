@@ -43,6 +43,7 @@
 
 #include "gait/trot_policy.h"
 #include "gait/trot_sim.h"
+#include "learn/cmaes.h"
 #include "learn/pi2.h"
 #include "learn/trot_cost.h"
 #include "plant/params.h"
@@ -77,6 +78,7 @@ struct LearnOptions {
   int reused = -1;
   int wcpg_updates = 25;
   std::string groups = "wcpg,gains";
+  std::string optimizer = "pi2";
   double episode = 6.0;
   double settle = 2.0;
   double eliteness = 10.0;
@@ -101,6 +103,9 @@ struct LearnOptions {
     v("rollouts", rollouts, "rollouts per update, reused ones included");
     v("reused", reused, "best rollouts carried into the next update, at most rollouts/2 (-1: rollouts/2)");
     v("wcpg_updates", wcpg_updates, "the WCPG set is explored only in the first this-many updates");
+    v("optimizer", optimizer,
+      "pi2 (PI^BB with the decay schedule), pi2_cma (PI2 with covariance adaptation) or cmaes (CMA-ES, "
+      "learn/cmaes.h: ranks by the total cost, no reuse; noise_decay/floor, eliteness, reused unused)");
     v("groups", groups, "parameter groups learned, a comma list of wcpg, gains; the others are held at the initial policy");
     v("episode", episode, "s, simulated time of one rollout");
     v("settle", settle, "s, the cost is measured after this");
@@ -125,6 +130,8 @@ struct LearnOptions {
   /// The PI2 options of the run: episodic, geometric schedule, reused samples re-evaluated, and
   /// rollouts, reused, updates, eliteness, seed, initial_stddev, noise_decay, noise_floor from here.
   Pi2Options ToPi2Options() const;
+  /// The CMA-ES options of the run (learn.optimizer = cmaes): rollouts, updates, seed, initial_stddev.
+  CmaEsOptions ToCmaEsOptions() const;
   /// The settle time `gaitlab learn` uses for an episode when learn.settle is not given: the
   /// default 2 s, shortened to 2/3 of the episode for episodes under 3 s so that the cost is always
   /// measured over at least the last third (the default episode of 6 s keeps 2 s).

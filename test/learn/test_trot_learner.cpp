@@ -325,6 +325,30 @@ TEST(TrotLearner, AHeldGroupKeepsTheInitialPolicysValues) {
                                {"learn.groups", "wcpg_updates"});
 }
 
+// learn.optimizer = cmaes behind the same learner: a run stopped after update 1 and resumed from
+// its checkpoint (CMA-ES state) ends bit for bit where the uninterrupted run ends.
+TEST(TrotLearner, ACmaEsRunResumesToTheUninterruptedResult) {
+  LearnOptions o = SmokeOptions();
+  o.optimizer = "cmaes";
+  o.updates = 3;
+  const TrotLearner full(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const LearnResult a = full.Run(TempDir("cmaes_full"), false, 2, false);
+  EXPECT_NE(a.curve.back().cost.total, a.curve.front().cost.total);  // it moved
+  LearnOptions stop = o;
+  stop.callbacks.push_back([](const LearningCurveRow& row) {
+    return row.update == 1 ? LearnCallbackReturn::kStop : LearnCallbackReturn::kContinue;
+  });
+  const std::string dir = TempDir("cmaes_cut");
+  ASSERT_TRUE(TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), stop).Run(dir, false, 1, false).stopped);
+  const LearnResult b = TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o).Run(dir, true, 1, false);
+  ASSERT_EQ(b.curve.size(), a.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
+  LearnOptions bad = SmokeOptions();
+  bad.optimizer = "adam";
+  test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), bad); },
+                               {"learn.optimizer", "adam"});
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
