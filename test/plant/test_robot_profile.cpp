@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "test/expect_error.h"
 
 namespace gaitlab {
@@ -58,11 +60,10 @@ TEST(RobotProfile, ReadsEveryFieldAsWritten) {
   EXPECT_EQ(p.home[0].first, "FL_KFE");
   EXPECT_EQ(p.home[0].second, -1.25);
   ASSERT_EQ(p.overrides.size(), 3u);
-  for (const auto& [key, text] : p.overrides) {
-    if (key == "sim.step") EXPECT_EQ(std::strtod(text.c_str(), nullptr), 1.0e-4);  // the same double back
-    if (key == "trot.ramp") EXPECT_EQ(std::strtod(text.c_str(), nullptr), 0.5);
-    if (key == "sim.integrator") EXPECT_EQ(text, "rk3");
-  }
+  std::map<std::string, std::string> overrides(p.overrides.begin(), p.overrides.end());
+  EXPECT_EQ(std::strtod(overrides["sim.step"].c_str(), nullptr), 1.0e-4);  // the same double back
+  EXPECT_EQ(std::strtod(overrides["trot.ramp"].c_str(), nullptr), 0.5);
+  EXPECT_EQ(overrides["sim.integrator"], "rk3");
 }
 
 TEST(RobotProfile, AnEmptyOrCommentOnlyFileChangesNothing) {
