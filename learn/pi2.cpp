@@ -259,6 +259,7 @@ int Pi2Problem::num_groups() const {
 
 bool GroupActive(const Pi2Problem& p, int group, int update) {
   if (!p.group_held.empty() && p.group_held[group]) return false;
+  if (!p.group_first_update.empty() && update < p.group_first_update[group]) return false;
   if (p.group_active_updates.empty()) return true;
   const int until = p.group_active_updates[group];
   return until <= 0 || update < until;
@@ -330,6 +331,10 @@ void CompleteProblem(Pi2Problem* problem, bool groups_allowed) {
   Require(p.group_held.empty() || static_cast<int>(p.group_held.size()) == n_groups,
           "invalid Pi2Problem: group_held has " + std::to_string(p.group_held.size()) +
               " entries, expected one per group (" + std::to_string(n_groups) + ")");
+  Require(p.group_first_update.empty() || static_cast<int>(p.group_first_update.size()) == n_groups,
+          "invalid Pi2Problem: group_first_update has " + std::to_string(p.group_first_update.size()) +
+              " entries, expected one per group (" + std::to_string(n_groups) + ")");
+  for (int f : p.group_first_update) Require(f >= 0, "invalid Pi2Problem: group_first_update must be >= 0");
   Require(p.group_held.empty() || std::count(p.group_held.begin(), p.group_held.end(), false) > 0,
           "invalid Pi2Problem: every group is held: nothing to learn");
   Require(n_groups == 1 || groups_allowed,
@@ -370,6 +375,11 @@ void Pi2Optimizer::PrepareSamples() {
   if (!options_.covariance_adaptation) {
     const double s = ScheduleStddev(update_);
     scaled_cov_ = Eigen::MatrixXd::Identity(n, n) * (s * s);
+    if (!problem_.group_first_update.empty())  // each group's schedule counts from its first update
+      for (int j = 0; j < n; ++j) {
+        const double sj = ScheduleStddev(std::max(0, update_ - problem_.group_first_update[GroupOf(j)]));
+        scaled_cov_(j, j) = sj * sj;
+      }
   }
   Eigen::LLT<Eigen::MatrixXd> llt(scaled_cov_);
   Require(llt.info() == Eigen::Success, "Pi2Optimizer: exploration covariance is not positive definite");
@@ -685,7 +695,8 @@ Json ProblemToJson(const Pi2Problem& p) {
               {"names", p.names},
               {"group_of", p.group_of},
               {"group_active_updates", p.group_active_updates},
-              {"group_held", p.group_held}};
+              {"group_held", p.group_held},
+              {"group_first_update", p.group_first_update}};
 }
 
 Pi2Problem ProblemFromJson(const Json& jp, const std::string& wp) {
@@ -700,6 +711,7 @@ Pi2Problem ProblemFromJson(const Json& jp, const std::string& wp) {
     if (jp.contains("group_of")) p.group_of = jp["group_of"].get<std::vector<int>>();
     if (jp.contains("group_active_updates")) p.group_active_updates = jp["group_active_updates"].get<std::vector<int>>();
     if (jp.contains("group_held")) p.group_held = jp["group_held"].get<std::vector<bool>>();
+    if (jp.contains("group_first_update")) p.group_first_update = jp["group_first_update"].get<std::vector<int>>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(wp + ".block_sizes/names/groups: " + e.what());
   }

@@ -163,6 +163,10 @@ struct Pi2Problem {
   /// Per group: held at its initial mean for the whole run (never explored nor updated, as a
   /// group whose schedule ends at update 0); at least one group must be free.  Empty = none held.
   std::vector<bool> group_held;
+  /// Per group: explored and updated from this update on, its exploration schedule counting from
+  /// there (std at update u = the schedule's at u - first); before it the group sits at its mean.
+  /// Empty = every group from update 0.
+  std::vector<int> group_first_update;
   /// Number of groups (1 + the largest group_of entry; 1 when group_of is empty).
   int num_groups() const;
 };

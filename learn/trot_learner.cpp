@@ -129,6 +129,8 @@ bool LearnOptions::IsValid(std::string* why) const {
   // Pi2Options::IsValid's reasons start with the field name, which is the same here.
   std::string pi2_why;
   if (!ToPi2Options().IsValid(&pi2_why)) return Fail(why, "learn." + pi2_why);
+  if (gain_start < 0 || gain_start >= updates)
+    return Fail(why, "learn.gain_start must be in [0, learn.updates) (got " + std::to_string(gain_start) + ")");
   if (optimizer != "pi2" && optimizer != "pi2_cma" && optimizer != "cmaes")
     return Fail(why, "learn.optimizer must be pi2, pi2_cma or cmaes (got \"" + optimizer + "\")");
   return true;
@@ -568,6 +570,7 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   problem.group_active_updates = {options_.wcpg_updates, 0};  // GAIN set: always
   problem.group_held = {!options_.Learns(TrotParameterSpace::kWcpgGroup),
                         !options_.Learns(TrotParameterSpace::kGainGroup)};
+  if (options_.gain_start > 0) problem.group_first_update = {0, options_.gain_start};
   LearnRunState st(options_.optimizer == "cmaes"
                         ? std::unique_ptr<EpisodicOptimizer>(
                               std::make_unique<CmaEsOptimizer>(problem, options_.ToCmaEsOptions()))

@@ -79,6 +79,7 @@ struct LearnOptions {
   int wcpg_updates = 25;
   std::string groups = "wcpg,gains";
   std::string optimizer = "pi2";
+  int gain_start = 0;
   double episode = 6.0;
   double settle = 2.0;
   double eliteness = 10.0;
@@ -106,6 +107,9 @@ struct LearnOptions {
     v("optimizer", optimizer,
       "pi2 (PI^BB with the decay schedule), pi2_cma (PI2 with covariance adaptation) or cmaes (CMA-ES, "
       "learn/cmaes.h: ranks by the total cost, no reuse; noise_decay/floor, eliteness, reused unused)");
+    v("gain_start", gain_start,
+      "the GAIN set is explored from this update on, its noise schedule starting there (0: from the start, "
+      "with the WCPG set; e.g. wcpg_updates for WCPG first, then the gains with updates - gain_start of their own)");
     v("groups", groups, "parameter groups learned, a comma list of wcpg, gains; the others are held at the initial policy");
     v("episode", episode, "s, simulated time of one rollout");
     v("settle", settle, "s, the cost is measured after this");

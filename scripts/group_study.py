@@ -4,6 +4,8 @@
   wcpg   the WCPG set alone, for the WCPG schedule (learn.wcpg_updates updates), RCF gains held;
   gains  the gains alone, for `--updates` updates, starting from (and holding) that run's WCPG;
   both   both sets as `gaitlab learn` does by default (WCPG for the schedule, gains throughout);
+  sequential (opt-in, --groupings): one run, the WCPG for its schedule, then the gains for
+         `--updates` more with their own fresh noise schedule (learn.gain_start);
 
 then scores every final policy with `gaitlab evaluate --direct` (one run of `--duration` s per
 speed, cost weights normalised on the RCF default there, so that it scores 6) and reports every
@@ -55,6 +57,9 @@ def learn(a, v, seed, grouping):
     elif grouping == "gains":
         base = os.path.join(a.out, "runs", speed_dir(v), "wcpg_seed%d" % seed, "policy.json")
         cmd += ["--groups", "gains", "--updates", str(a.updates), "--params", base]
+    elif grouping == "sequential":
+        cmd += ["--groups", "wcpg,gains", "--updates", str(a.wcpg_updates + a.updates),
+                "--set", "learn.gain_start=%d" % a.wcpg_updates]
     else:
         cmd += ["--groups", "wcpg,gains", "--updates", str(a.updates)]
     if os.path.exists(os.path.join(out, "checkpoint.json")):
@@ -67,10 +72,9 @@ def learn(a, v, seed, grouping):
 
 
 def chain(a, v, seed):
-    """The three runs of one (speed, seed): wcpg first, then gains (on it) and both."""
-    learn(a, v, seed, "wcpg")
-    learn(a, v, seed, "gains")
-    learn(a, v, seed, "both")
+    """The runs of one (speed, seed): wcpg first, then gains (on it), both and sequential."""
+    for g in GROUPINGS:
+        learn(a, v, seed, g)
 
 
 def evaluate(a, speeds, seed, grouping):
@@ -117,7 +121,14 @@ def main():
     ap.add_argument("--jobs", type=int, default=1, help="learning runs at once (each with --threads threads)")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--set", action="append", default=[], help="passed to every learn (and, unless learn.*, evaluate)")
+    ap.add_argument("--groupings", default="wcpg,gains,both", help="of wcpg, gains, both, sequential")
     a = ap.parse_args()
+    global GROUPINGS
+    asked = [g for g in a.groupings.split(",") if g]
+    bad = [g for g in asked if g not in ("wcpg", "gains", "both", "sequential")]
+    GROUPINGS = [g for g in ("wcpg", "gains", "both", "sequential") if g in asked]  # wcpg before gains
+    if bad or ("gains" in GROUPINGS and "wcpg" not in GROUPINGS):
+        raise SystemExit("group_study: --groupings must be of wcpg, gains, both, sequential (gains needs wcpg)")
     a.model = a.model or os.path.join(ROOT, "data", "robots", a.robot, "gait_table", "model.json")
     speeds = [float(x) for x in a.speeds.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
@@ -155,14 +166,15 @@ def main():
             row["falls"] = sum(bool(scores[(g, s)][v]["fell"]) for s in seeds)
             table.append(row)
             label = "none (RCF)" if g == "rcf" else {"wcpg": "WCPG only", "gains": "gains only, on the WCPG-only run",
-                                                     "both": "WCPG + gains"}[g]
+                                                     "both": "WCPG + gains",
+                                                     "sequential": "WCPG, then gains (gain_start)"}[g]
             print("| %.2f | %s | %s | %d |" % (v, label, " | ".join(cells), row["falls"]))
     # What the gains add: total(wcpg) - total(both), per seed, and its mean +- sd.
     print()
     print("| speed m/s | total(WCPG only) − total(WCPG + gains), per seed | mean ± sd |")
     print("|---|---|---|")
     gain_effect = []
-    for v in speeds:
+    for v in (speeds if "wcpg" in GROUPINGS and "both" in GROUPINGS else []):
         d = [scores[("wcpg", s)][v]["total"] - scores[("both", s)][v]["total"] for s in seeds]
         m, sd = mean_sd(d)
         gain_effect.append({"speed": v, "values": d, "mean": m, "sd": sd})
@@ -189,6 +201,7 @@ def plot(a, speeds, table):
         return
     dat = os.path.join(a.out, "study.dat")
     groups = ["rcf"] + GROUPINGS
+    names = {"wcpg": "WCPG only", "gains": "gains only (on WCPG)", "both": "WCPG + gains", "sequential": "WCPG, then gains"}
     with open(dat, "w") as fh:
         fh.write("# speed " + " ".join("%s_mean %s_sd" % (g, g) for g in groups) + "\n")
         for v in speeds:
@@ -198,7 +211,7 @@ def plot(a, speeds, table):
                 vals += [r["cost_total"]["mean"], r["cost_total"]["sd"]]
             fh.write("%.2f %s\n" % (v, " ".join("%.6g" % x for x in vals)))
     png = os.path.join(a.out, "study.png")
-    titles = ["RCF default", "WCPG only", "gains only (on WCPG)", "WCPG + gains"]
+    titles = ["RCF default"] + [names[g] for g in GROUPINGS]
     script = ("set terminal pngcairo size 900,520; set output '%s'; set style data histograms;"
               "set style histogram errorbars gap 1 lw 1; set style fill solid 0.6 border -1;"
               "set ylabel 'total cost (RCF = 6), mean ± sd over seeds'; set xlabel 'speed (m/s)';"

@@ -249,6 +249,37 @@ TEST(Pi2, AHeldGroupStaysAtItsInitialMeanWhileTheOtherLearns) {
   test_util::ExpectErrorNaming([&] { Pi2Optimizer(p, o); }, {"group_held", "2"});
 }
 
+// A group that starts later sits at its mean until then, and its exploration schedule starts
+// afresh at its first update (the other group's has decayed by then).
+TEST(Pi2, AGroupStartingLaterExploresFromItsFirstUpdateWithAFreshSchedule) {
+  const Eigen::Vector2d start(0.5, -0.5);
+  Pi2Problem p = ProblemAt(start);
+  p.group_of = {0, 1};
+  p.group_first_update = {0, 5};
+  Pi2Options o;
+  o.updates = 8;
+  o.noise_decay = 0.9;
+  Pi2Optimizer opt(p, o);
+  while (!opt.done()) {
+    const int u = opt.update();
+    const Eigen::MatrixXd& c = opt.ScaledCovariance();
+    EXPECT_DOUBLE_EQ(std::sqrt(c(0, 0)), std::pow(0.9, u));
+    if (u >= 5) {
+      EXPECT_DOUBLE_EQ(std::sqrt(c(1, 1)), std::pow(0.9, u - 5));
+    }
+    std::vector<Pi2RolloutCost> costs;
+    for (const Pi2Sample& s : opt.Samples()) {
+      if (u < 5) {
+        EXPECT_EQ(s.theta[1], start[1]) << "update " << u;
+      }
+      costs.push_back(Pi2RolloutCost::Episodic((s.theta - Eigen::Vector2d(3, 3)).squaredNorm()));
+    }
+    opt.Update(costs);
+  }
+  EXPECT_NE(opt.mean()[1], start[1]);
+  EXPECT_EQ(Pi2Optimizer::FromJson(opt.ToJson()).problem().group_first_update, p.group_first_update);
+}
+
 TEST(Pi2, GroupsNeedEpisodicModeAndAScheduleEntryPerGroup) {
   Pi2Problem p = ProblemAt(Eigen::Vector2d(0, 0));
   p.group_of = {0, 1};

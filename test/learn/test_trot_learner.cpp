@@ -325,6 +325,27 @@ TEST(TrotLearner, AHeldGroupKeepsTheInitialPolicysValues) {
                                {"learn.groups", "wcpg_updates"});
 }
 
+// learn.gain_start: the gains sit at the initial policy's values until then, and move after.
+TEST(TrotLearner, TheGainsStartAtGainStart) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 3;
+  o.gain_start = 2;
+  o.snapshot_every = 1;
+  const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const LearnResult r = learner.Run(TempDir("gain_start"), false, 2, false);
+  const TrotParameterSpace& s = learner.space();
+  double moved_before = 0, moved_after = 0;
+  for (int j = TrotParameterSpace::kNumWcpg; j < s.size(); ++j) {
+    moved_before += std::abs(r.snapshots.at(2)[j] - s.initial[j]);
+    moved_after += std::abs(r.snapshots.at(3)[j] - s.initial[j]);
+  }
+  EXPECT_EQ(moved_before, 0.0);
+  EXPECT_GT(moved_after, 0.0);
+  o.gain_start = 3;
+  test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o); },
+                               {"learn.gain_start"});
+}
+
 // learn.optimizer = cmaes behind the same learner: a run stopped after update 1 and resumed from
 // its checkpoint (CMA-ES state) ends bit for bit where the uninterrupted run ends.
 TEST(TrotLearner, ACmaEsRunResumesToTheUninterruptedResult) {
