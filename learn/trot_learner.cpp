@@ -81,12 +81,19 @@ uint64_t StartSeed(int seed, int update, int rollout) {
 
 // ------------------------------------------------------------------------------------------
 
-bool LearnOptions::Learns(int group) const {
-  const char* name = group == TrotParameterSpace::kWcpgGroup ? "wcpg" : "gains";
+namespace {
+// learn.groups as its names, in order.
+std::vector<std::string> GroupNames(const std::string& groups) {
+  std::vector<std::string> names;
   std::stringstream list(groups);
-  for (std::string g; std::getline(list, g, ',');)
-    if (g == name) return true;
-  return false;
+  for (std::string g; std::getline(list, g, ',');) names.push_back(g);
+  return names;
+}
+}  // namespace
+
+bool LearnOptions::Learns(int group) const {
+  const std::vector<std::string> names = GroupNames(groups);
+  return std::count(names.begin(), names.end(), group == TrotParameterSpace::kWcpgGroup ? "wcpg" : "gains") > 0;
 }
 
 bool LearnOptions::IsValid(std::string* why) const {
@@ -98,14 +105,13 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (reused < -1 || 2 * reused > rollouts) return Fail(why, "learn.reused must be -1 (half) or in [0, rollouts/2]");
   if (wcpg_updates < 1) return Fail(why, "learn.wcpg_updates must be >= 1");
   {
-    std::vector<std::string> names;
-    std::stringstream list(groups);
-    for (std::string g; std::getline(list, g, ',');) {
+    const std::vector<std::string> names = GroupNames(groups);
+    for (size_t i = 0; i < names.size(); ++i) {
+      const std::string& g = names[i];
       if (g != "wcpg" && g != "gains")
         return Fail(why, "learn.groups: unknown group '" + g + "' (a comma list of wcpg, gains)");
-      if (std::find(names.begin(), names.end(), g) != names.end())
+      if (std::find(names.begin(), names.begin() + i, g) != names.begin() + i)
         return Fail(why, "learn.groups names '" + g + "' twice");
-      names.push_back(g);
     }
     if (names.empty()) return Fail(why, "learn.groups must name at least one of wcpg, gains");
     if (names == std::vector<std::string>{"wcpg"} && wcpg_updates < updates)

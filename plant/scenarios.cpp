@@ -8,11 +8,11 @@ namespace gaitlab {
 using SimTK::Vec3;
 using SimTK::Vector;
 
-Vector JointHold::Torques(const Plant& plant) const {
-  const Vector q = plant.JointPositions(), qd = plant.JointVelocities();
-  Vector tau(plant.NumJoints());
-  for (int j = 0; j < plant.NumJoints(); ++j)
-    tau[j] = tau_ff[j] + kp[j] * (q_ref[j] - q[j]) - kd[j] * qd[j];
+Vector JointHold::Torques(const Plant& plant) const { return Torques(plant.JointPositions(), plant.JointVelocities()); }
+
+Vector JointHold::Torques(const Vector& q, const Vector& qd) const {
+  Vector tau(q.size());
+  for (int j = 0; j < q.size(); ++j) tau[j] = tau_ff[j] + kp[j] * (q_ref[j] - q[j]) - kd[j] * qd[j];
   return tau;
 }
 

@@ -18,6 +18,8 @@ namespace gaitlab {
 struct JointHold {
   SimTK::Vector q_ref, tau_ff, kp, kd;
   SimTK::Vector Torques(const Plant& plant) const;
+  /// The same from joint positions and rates (for another simulator's state, bench --compare mujoco).
+  SimTK::Vector Torques(const SimTK::Vector& q, const SimTK::Vector& qd) const;
 };
 
 /// Gains for holding a posture, scaled from the robot: kp = 0.5 m g l (Nm/rad), kd = kp / 40

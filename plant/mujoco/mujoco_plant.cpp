@@ -279,41 +279,34 @@ MujocoFigures MujocoTrotPattern(std::shared_ptr<const RobotModel> model, const P
   MujocoFigures out;
   out.version = MujocoPlant::Version();
   out.step = step;
-  // gaitlab's pattern and start state, and its standing penetration after settling.
+  // gaitlab's pattern and start state.
   Plant plant(model, params);
   const TrotPattern pattern = MakeTrotPattern(plant, frequency, lift);
   const SimTK::Transform X0 = plant.BasePose();
   const SimTK::Quaternion q0(X0.R());
   const Eigen::Vector3d p0(X0.p()[0], X0.p()[1], X0.p()[2]);
   const Eigen::Vector4d quat0(q0[0], q0[1], q0[2], q0[3]);
-  const SimTK::Vector stance_ff = SolveStaticStance(plant, std::vector<bool>(plant.NumFeet(), true)).joint_torques;
-  auto hold = [&](const SimTK::Vector& q, const SimTK::Vector& qd) {
-    SimTK::Vector tau(q.size());
-    for (int j = 0; j < q.size(); ++j)
-      tau[j] = stance_ff[j] + pattern.kp[j] * (pattern.q_home[j] - q[j]) - pattern.kd[j] * qd[j];
-    return tau;
-  };
+  // gaitlab's standing penetration after settling under the standing hold (scenarios.h); MuJoCo
+  // stands under the same hold, applied to its own joint state.
+  Plant stand(model, params);
+  const JointHold standing = StandOnGround(stand, 0.0);
   const double settle = 0.5;
-  {
-    Plant stand(model, params);
-    StandOnGround(stand, 0.0);
-    const int ticks = TickCount(settle, params.sim.control_period, "bench settle");
-    for (int k = 0; k < ticks; ++k) stand.Step(hold(stand.JointPositions(), stand.JointVelocities()));
-    double sum = 0;
-    int n = 0;
-    for (int f = 0; f < stand.NumFeet(); ++f) {
-      const ContactSample c = stand.FootContact(f);
-      if (c.in_contact) sum += c.penetration, ++n;
-    }
-    out.target_penetration = n ? sum / n : 0;
+  const int ticks = TickCount(settle, params.sim.control_period, "bench settle");
+  for (int k = 0; k < ticks; ++k) stand.Step(standing.Torques(stand));
+  double sum = 0;
+  int touching = 0;
+  for (int f = 0; f < stand.NumFeet(); ++f) {
+    const ContactSample c = stand.FootContact(f);
+    if (c.in_contact) sum += c.penetration, ++touching;
   }
+  out.target_penetration = touching ? sum / touching : 0;
 
   MujocoPlant mj(*model, params, step);
   const int settle_steps = int(std::lround(settle / step));
   auto standing_penetration = [&](double timeconst) {
     mj.SetContactTimeConstant(timeconst);
     mj.SetState(p0, quat0, pattern.q_home);
-    for (int k = 0; k < settle_steps; ++k) mj.Step(hold(mj.JointPositions(), mj.JointVelocities()));
+    for (int k = 0; k < settle_steps; ++k) mj.Step(standing.Torques(mj.JointPositions(), mj.JointVelocities()));
     return mj.MeanFootPenetration();
   };
   // Penetration grows with the time constant (about as its square): bisect on its logarithm,
