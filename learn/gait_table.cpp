@@ -123,10 +123,14 @@ Json GaitTableJson(const SpeedModel& model) {
                            {"values", model.training_values()[i]},
                            {"profiles", Profiles(policy.gains, {}, phases)}});
   }
+  Json models = Json::object();
+  for (int g = 0; g < kNumSpeedGroups; ++g) models[SpeedGroupName(g)] = SpeedModelKindName(model.group_model(g));
   return Json{{"format", kFormat},
               {"version", kVersion},
               {"speeds", speeds},
               {"learned_speeds", model.speeds()},
+              {"sd", "of a newly learned policy at that speed: the model's uncertainty plus the learning noise"},
+              {"models", models},
               {"parameters", model.ParameterNames()},
               {"fixed", Json{{"wcpg", model.fixed_wcpg()}, {"n_bases", n}, {"intersection", model.intersection()}}},
               {"profile_phase", phases},

@@ -3,7 +3,9 @@
 // The model is sampled on the grid grid_min, grid_min + grid_step, ... <= grid_max (speeds rounded to
 // 1e-9 m/s, so 0.3 is the double 0.3).  JSON layout (format "gaitlab-gait-table", version 1):
 //   {"format", "version",
-//    "speeds": [grid], "learned_speeds": [...], "parameters": [ParameterNames()],
+//    "speeds": [grid], "learned_speeds": [...] (one per policy; replicates repeat),
+//    "sd": what the sds are, "models": {"wcpg": "gp" | "linear" | "constant", ...},
+//    "parameters": [ParameterNames()],
 //    "fixed": {"wcpg": {fixed WCPG fields}, "n_bases": N, "intersection": ι},
 //    "rows": [{"speed", "extrapolated": bool, "clamped": [names],
 //              "wcpg":  {"H": {"mean", "sd"}, ... "V": {...}},
@@ -12,14 +14,15 @@
 //              "profiles": {"kp_haa": {"phase": [rad], "mean": [...], "sd": [...]}, ... "kd_kfe"}}],
 //    "learned": [{"speed", "source", "values": [ParameterNames() order],
 //                 "profiles": {"kp_haa": [...], ...}}]}
-// Means are the clamped means (what runs); sds the GP's; profile sd as in learn/speed_model.h.
+// Means are the clamped means (what runs); sds of a newly learned policy (SpeedPrediction::sd);
+// profile sd as in learn/speed_model.h.
 // CSV: header "speed,extrapolated,H,H_sd,L,L_sd,...,kd_pitch,kd_pitch_sd,clamped", one row per grid
 // speed, extrapolated 0/1, clamped the clamped names joined by ';'.
 //
 // Between grid speeds PolicyFromTable interpolates every parameter linearly.  The clamped
 // parameters stay valid under interpolation (a convex combination of duties in [min_duty,
 // max_duty] is in it, of non-negative gains non-negative), so any speed on the grid gives a
-// runnable policy; at 0.05 m/s spacing the interpolation error is far below the GP's sd.
+// runnable policy; at 0.05 m/s spacing the interpolation error is far below the model's sd.
 #pragma once
 
 #include <string>

@@ -28,6 +28,38 @@ constexpr double kDuplicateTolerance = 1e-9;
 // An output whose standard deviation is below this fraction of |mean| (or exactly 0) is constant.
 constexpr double kConstantTolerance = 1e-12;
 
+// Each block of rows predicted from the rows outside it, centred on their own mean: y ~ N(m 1, K)
+// with m the mean of the remaining rows (K with the noise on its diagonal).  Fills the residual
+// y_I - E[y_I | y_rest] and its variance for every row.
+void ConditionOnOtherBlocks(const Eigen::MatrixXd& K, const Eigen::VectorXd& y,
+                            const std::vector<std::vector<Eigen::Index>>& blocks, Eigen::VectorXd* residual,
+                            Eigen::VectorXd* variance) {
+  const Eigen::Index n = y.size();
+  residual->setZero(n);
+  variance->setZero(n);
+  for (const auto& held : blocks) {
+    std::vector<Eigen::Index> rest;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (std::find(held.begin(), held.end(), i) == held.end()) rest.push_back(i);
+    const Eigen::Index m = static_cast<Eigen::Index>(rest.size()), k = static_cast<Eigen::Index>(held.size());
+    Eigen::MatrixXd K_rr(m, m), K_hr(k, m);
+    Eigen::VectorXd y_r(m);
+    for (Eigen::Index a = 0; a < m; ++a) {
+      y_r[a] = y[rest[a]];
+      for (Eigen::Index b = 0; b < m; ++b) K_rr(a, b) = K(rest[a], rest[b]);
+      for (Eigen::Index b = 0; b < k; ++b) K_hr(b, a) = K(held[b], rest[a]);
+    }
+    const double offset = y_r.mean();  // what the held-out speed's prediction reverts to
+    const Eigen::LLT<Eigen::MatrixXd> llt(K_rr);
+    const Eigen::VectorXd mu = (K_hr * llt.solve((y_r.array() - offset).matrix())).array() + offset;
+    const Eigen::MatrixXd explained = K_hr * llt.solve(K_hr.transpose());
+    for (Eigen::Index b = 0; b < k; ++b) {
+      (*residual)[held[b]] = y[held[b]] - mu[b];
+      (*variance)[held[b]] = std::max(K(held[b], held[b]) - explained(b, b), 1e-300);
+    }
+  }
+}
+
 std::string OutputLabel(const std::vector<std::string>& names, size_t d) {
   if (d < names.size() && !names[d].empty()) return "'" + names[d] + "' (output " + std::to_string(d) + ")";
   return "output " + std::to_string(d);
@@ -269,17 +301,53 @@ void ValidateGpData(const GpData& data) {
                   " (row " + std::to_string(i) + ") is not finite (" + FormatNumber(data.targets[i][d]) + ")");
     }
   }
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::sort(order.begin(), order.end(),
-            [&](size_t a, size_t b) { return data.inputs[a] < data.inputs[b]; });
-  for (size_t k = 1; k < n; ++k) {
-    const size_t a = order[k - 1], b = order[k];
-    const double va = data.inputs[a], vb = data.inputs[b];
-    Require(vb - va > kDuplicateTolerance * std::max(1.0, std::abs(vb)),
-            "GP: training inputs " + std::to_string(std::min(a, b)) + " and " +
-                std::to_string(std::max(a, b)) + " are duplicates (" + FormatNumber(va) + " and " + FormatNumber(vb) +
-                "); every training input must be distinct");
+  // Inputs within the tolerance of each other are replicates of one input (several policies
+  // learned at one speed); at least two distinct inputs are needed to say anything about a trend.
+  Require(InputBlocks(data.inputs).size() >= 2,
+          "GP: every training input is the same (" + FormatNumber(data.inputs[0]) +
+              "); needs at least 2 distinct inputs (speeds)");
+}
+
+std::vector<std::vector<Eigen::Index>> InputBlocks(const std::vector<double>& inputs) {
+  std::vector<Eigen::Index> order(inputs.size());
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return inputs[static_cast<size_t>(a)] < inputs[static_cast<size_t>(b)];
+  });
+  std::vector<std::vector<Eigen::Index>> blocks;
+  double first = 0.0;
+  for (Eigen::Index i : order) {
+    const double v = inputs[static_cast<size_t>(i)];
+    if (blocks.empty() || v - first > kDuplicateTolerance * std::max(1.0, std::abs(v))) {
+      blocks.push_back({});
+      first = v;
+    }
+    blocks.back().push_back(i);
+  }
+  return blocks;
+}
+
+void LeaveBlocksOut(const Eigen::MatrixXd& K_inv, const Eigen::VectorXd& alpha,
+                    const std::vector<std::vector<Eigen::Index>>& blocks, Eigen::VectorXd* residual,
+                    Eigen::VectorXd* variance) {
+  residual->setZero(alpha.size());
+  variance->setZero(alpha.size());
+  for (const auto& block : blocks) {
+    const Eigen::Index m = static_cast<Eigen::Index>(block.size());
+    Eigen::MatrixXd P(m, m);
+    Eigen::VectorXd a(m);
+    for (Eigen::Index r = 0; r < m; ++r) {
+      a[r] = alpha[block[r]];
+      for (Eigen::Index c = 0; c < m; ++c) P(r, c) = K_inv(block[r], block[c]);
+    }
+    // y_I - mu_{-I} = P_II^-1 alpha_I and Cov_{-I} = P_II^-1 (the conditional of the held-out block).
+    const Eigen::LLT<Eigen::MatrixXd> llt(P);
+    const Eigen::MatrixXd cov = llt.solve(Eigen::MatrixXd::Identity(m, m));
+    const Eigen::VectorXd res = cov * a;
+    for (Eigen::Index r = 0; r < m; ++r) {
+      (*residual)[block[r]] = res[r];
+      (*variance)[block[r]] = cov(r, r);
+    }
   }
 }
 
@@ -618,9 +686,11 @@ GpPrediction GaussianProcess::Predict(double input, bool include_noise) const {
   return out;
 }
 
-GpLooResult GaussianProcess::LeaveOneOut() const {
+GpLooResult GaussianProcess::LeaveOneOut(bool reestimate_mean) const {
   RequireModel("LeaveOneOut");
   const Eigen::Index n = inputs_.size(), D = targets_.cols();
+  const std::vector<std::vector<Eigen::Index>> blocks =
+      InputBlocks(std::vector<double>(inputs_.data(), inputs_.data() + n));
   GpLooResult r;
   r.mean = targets_;
   r.variance = Eigen::MatrixXd::Zero(n, D);
@@ -629,20 +699,24 @@ GpLooResult GaussianProcess::LeaveOneOut() const {
   r.mean_squared_z = Eigen::VectorXd::Zero(D);
   for (Eigen::Index d = 0; d < D; ++d) {
     if (constant_[d]) continue;
-    // K^-1 from the factor: K^-1 = L^-T L^-1.
-    const Eigen::MatrixXd L_inv =
-        chol_[d].triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
-    const Eigen::VectorXd K_inv_diag = L_inv.colwise().squaredNorm().transpose();
-    double z2 = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double residual_std = alpha_(i, d) / K_inv_diag[i];  // y_i - mu_{-i}, standardised
-      r.residual(i, d) = scale_[d] * residual_std;
-      r.mean(i, d) = targets_(i, d) - r.residual(i, d);
-      r.variance(i, d) = scale_[d] * scale_[d] / K_inv_diag[i];
-      z2 += residual_std * residual_std * K_inv_diag[i];
+    Eigen::VectorXd residual_std, variance_std;
+    if (reestimate_mean) {
+      const GpHyperparameters& h = hyper_[d];
+      Eigen::MatrixXd D2, K;
+      KernelMatrices(inputs_, h.length_scale, h.signal_variance, &D2, &K);
+      K.diagonal().array() += h.noise_variance + options_.noise_variance_floor;
+      ConditionOnOtherBlocks(K, standardised_.col(d), blocks, &residual_std, &variance_std);
+    } else {
+      // K^-1 from the factor: K^-1 = L^-T L^-1.
+      const Eigen::MatrixXd L_inv =
+          chol_[d].triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
+      LeaveBlocksOut(L_inv.transpose() * L_inv, alpha_.col(d), blocks, &residual_std, &variance_std);
     }
+    r.residual.col(d) = scale_[d] * residual_std;
+    r.mean.col(d) = targets_.col(d) - r.residual.col(d);
+    r.variance.col(d) = scale_[d] * scale_[d] * variance_std;
     r.rmse[d] = std::sqrt(r.residual.col(d).squaredNorm() / static_cast<double>(n));
-    r.mean_squared_z[d] = z2 / static_cast<double>(n);
+    r.mean_squared_z[d] = (residual_std.array().square() / variance_std.array()).mean();
   }
   return r;
 }

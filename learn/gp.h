@@ -24,6 +24,11 @@
 //
 // and is checked against central finite differences at the optimum (GpFitSummary).
 //
+// Replicates.  Several targets at one input (policies learned at one speed with different seeds)
+// are allowed; their scatter is the learning noise, which then identifies sn2 from data instead of
+// leaving it to its prior (over distinct speeds alone the likelihood is nearly flat in sn2).  The
+// leave-one-out figures hold out each input with all its replicates.
+//
 // Shared or per-output hyperparameters (GpOptions::shared_hyperparameters).  Recommended: shared,
 // one GaussianProcess per parameter group (WCPG, GAIN).  With 6-8 speeds one output offers 6-8
 // numbers for 3 hyperparameters, so its likelihood is flat: per-output length scales scatter and
@@ -134,10 +139,23 @@ struct GpData {
   std::vector<std::string> output_names;     ///< optional, one per output: used in error messages and JSON
 };
 
-/// Throws Error naming the row, output or input if `data` cannot be fitted: fewer than 2 inputs,
-/// non-finite or duplicate inputs (closer than 1e-9 relative), row count or row length mismatch,
-/// non-finite targets, wrong number of names.
+/// Throws Error naming the row, output or input if `data` cannot be fitted: fewer than 2 distinct
+/// inputs, non-finite inputs, row count or row length mismatch, non-finite targets, wrong number of
+/// names.  Inputs within 1e-9 (relative to max(1, |v|)) of each other are replicates of one input
+/// (e.g. policies learned at one speed with different seeds): allowed, and their scatter is what
+/// identifies the noise variance.
 void ValidateGpData(const GpData& data);
+
+/// The rows of each distinct input (replicates together), blocks in ascending input order.
+std::vector<std::vector<Eigen::Index>> InputBlocks(const std::vector<double>& inputs);
+
+/// Leave-block-out of a Gaussian model y ~ N(0, K) (K with the noise on its diagonal), closed form
+/// from P = K^-1 and alpha = K^-1 y: for each block I, y_I - E[y_I | y_-I] = (P_II)^-1 alpha_I and
+/// Cov[y_I | y_-I] = (P_II)^-1 (GPML eq. 5.12 for blocks).  Fills the residual and the variance
+/// (diagonal of that covariance) of every row.
+void LeaveBlocksOut(const Eigen::MatrixXd& K_inv, const Eigen::VectorXd& alpha,
+                    const std::vector<std::vector<Eigen::Index>>& blocks, Eigen::VectorXd* residual,
+                    Eigen::VectorXd* variance);
 
 /// How the hyperparameters of one output were found.  In shared mode every output of the group
 /// carries the group's hyperparameters, Ceres outcome and gradient check.
@@ -170,10 +188,11 @@ struct GpPrediction {
   Eigen::VectorXd variance;  ///< per output, units^2: of the latent function, or of a new observation if asked
 };
 
-/// Leave-one-out predictions at the training inputs, closed form from K^-1 (GPML eq. 5.12) with the
-/// fitted hyperparameters and standardisation held fixed (no refit per left-out point).
+/// Leave-one-input-out predictions at the training inputs: each distinct input is held out with all
+/// its replicates and predicted from the other inputs (LeaveBlocksOut; without replicates exactly
+/// GPML eq. 5.12), with the fitted hyperparameters and standardisation held fixed (no refit).
 struct GpLooResult {
-  Eigen::MatrixXd mean;              ///< n x D: prediction at input i from the other n-1 points, original units
+  Eigen::MatrixXd mean;              ///< n x D: prediction at row i from the rows at other inputs, original units
   Eigen::MatrixXd variance;          ///< n x D: its variance for an observation (noise included), units^2
   Eigen::MatrixXd residual;          ///< n x D: target - mean, original units
   Eigen::VectorXd rmse;              ///< per output, original units
@@ -227,6 +246,10 @@ class GaussianProcess {
   const Eigen::MatrixXd& targets() const { return targets_; }    ///< n x D, original units
   const Eigen::VectorXd& target_mean() const { return mean_; }    ///< per output
   const Eigen::VectorXd& target_scale() const { return scale_; }  ///< per output (1 for constant outputs)
+  /// n x D: (targets - mean) / scale, 0 for a constant output: what the kernel models.
+  const Eigen::MatrixXd& standardised_targets() const { return standardised_; }
+  /// True for an output constant over the inputs (not fitted, predicted exactly).
+  bool constant_output(int d) const { return constant_.at(static_cast<size_t>(d)); }
   const std::vector<GpFitSummary>& summaries() const { return summaries_; }  ///< one per output
   const GpHyperparameters& hyperparameters(int output) const;
 
@@ -239,8 +262,12 @@ class GaussianProcess {
   /// the latent function's; with `include_noise` that of a new observation (noise + floor added).
   GpPrediction Predict(double input, bool include_noise = false) const;
 
-  /// Leave-one-out predictions at the training inputs (see GpLooResult).
-  GpLooResult LeaveOneOut() const;
+  /// Leave-one-out predictions at the training inputs (see GpLooResult).  The standardisation's
+  /// mean includes the held-out speed, so far from the others the prediction reverts to a mean that
+  /// has seen it; `reestimate_mean` re-centres on the mean of the remaining rows instead (direct
+  /// conditioning, no closed form), the honest figure when comparing with models that estimate
+  /// their own mean (PolynomialSpeedModel).
+  GpLooResult LeaveOneOut(bool reestimate_mean = false) const;
 
   /// The model as JSON: options, data, standardisation, hyperparameters and summaries.
   Json ToJson() const;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "lib/format.h"
@@ -15,7 +16,7 @@ namespace gaitlab {
 namespace {
 
 constexpr const char* kFormat = "gaitlab-speed-model";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;  // 2: replicates, a model per group, sd of a new policy
 constexpr const char* kLearnedWcpg[] = {"H", "L", "d", "f", "V"};
 constexpr int kNumLearnedWcpg = 5;
 constexpr double kSameSpeed = 1e-9;  // m/s: two learned speeds closer than this are the same speed
@@ -41,7 +42,59 @@ Json FixedWcpg(const WcpgParams& w) {
   return j;
 }
 
+// Pooled within-speed variance of column d over the replicate blocks (0 when there are none).
+double ReplicateVariance(const Eigen::MatrixXd& targets, Eigen::Index d,
+                         const std::vector<std::vector<Eigen::Index>>& blocks) {
+  double ss = 0.0;
+  Eigen::Index dof = 0;
+  for (const auto& b : blocks) {
+    if (b.size() < 2) continue;
+    double mean = 0.0;
+    for (Eigen::Index i : b) mean += targets(i, d);
+    mean /= static_cast<double>(b.size());
+    for (Eigen::Index i : b) ss += (targets(i, d) - mean) * (targets(i, d) - mean);
+    dof += static_cast<Eigen::Index>(b.size()) - 1;
+  }
+  return dof > 0 ? ss / static_cast<double>(dof) : 0.0;
+}
+
+// A candidate's figures from its leave-one-speed-out result: the score (RMS over the fitted
+// outputs of LOO RMSE / spread) and the calibration (RMS over outputs and rows of error / sd).
+void ScoreLoo(const GaussianProcess& gp, const GpLooResult& loo, double* score, double* calibration) {
+  double s2 = 0.0, z2 = 0.0;
+  int outputs = 0;
+  Eigen::Index rows = 0;
+  for (int d = 0; d < gp.num_outputs(); ++d) {
+    if (gp.constant_output(d)) continue;
+    const double rel = loo.rmse[d] / gp.target_scale()[d];
+    s2 += rel * rel;
+    ++outputs;
+    for (Eigen::Index i = 0; i < loo.residual.rows(); ++i) {
+      z2 += loo.residual(i, d) * loo.residual(i, d) / loo.variance(i, d);
+      ++rows;
+    }
+  }
+  *score = outputs > 0 ? std::sqrt(s2 / outputs) : 0.0;
+  *calibration = rows > 0 ? std::sqrt(z2 / static_cast<double>(rows)) : 0.0;
+}
+
 }  // namespace
+
+const char* SpeedModelKindName(SpeedModelKind kind) {
+  switch (kind) {
+    case SpeedModelKind::kConstant: return "constant";
+    case SpeedModelKind::kLinear: return "linear";
+    case SpeedModelKind::kGp: return "gp";
+  }
+  throw Error("no speed-model kind " + std::to_string(static_cast<int>(kind)));
+}
+
+SpeedModelKind SpeedModelKindFromName(const std::string& name, const std::string& where) {
+  for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+    if (name == SpeedModelKindName(static_cast<SpeedModelKind>(k))) return static_cast<SpeedModelKind>(k);
+  }
+  throw Error(where + ": unknown model '" + name + "' (constant, linear or gp)");
+}
 
 const char* SpeedGroupName(int group) {
   static const char* const kNames[kNumSpeedGroups] = {"wcpg", "kp", "kd", "trunk"};
@@ -85,7 +138,7 @@ TrotPolicy PolicyFromValues(const std::vector<double>& values, const Json& fixed
 
 void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
   Require(policies.size() >= 2, "the speed model needs policies learned at >= 2 speeds, got " +
-                                    std::to_string(policies.size()) +
+                                    std::to_string(policies.size()) + " polic" + (policies.size() == 1 ? "y" : "ies") +
                                     (policies.empty() ? "" : " (" + policies[0].source + ")"));
   const LearnedPolicy& first = policies[0];
   const Json first_fixed = FixedWcpg(first.policy.wcpg);
@@ -119,11 +172,12 @@ void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies) {
   std::vector<const LearnedPolicy*> sorted;
   for (const LearnedPolicy& lp : policies) sorted.push_back(&lp);
   std::stable_sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->speed < b->speed; });
-  for (size_t i = 1; i < sorted.size(); ++i) {
-    Require(sorted[i]->speed - sorted[i - 1]->speed > kSameSpeed,
-            "duplicate speed " + FormatNumber(sorted[i]->speed) + " m/s: " + sorted[i - 1]->source + " and " +
-                sorted[i]->source);
-  }
+  // Policies at one speed are replicates (their scatter measures the learning noise); a trend over
+  // speed needs two speeds.
+  bool distinct = false;
+  for (size_t i = 1; i < sorted.size(); ++i) distinct = distinct || sorted[i]->speed - sorted[0]->speed > kSameSpeed;
+  Require(distinct, "the speed model needs policies learned at >= 2 distinct speeds: every policy is for " +
+                        FormatNumber(sorted[0]->speed) + " m/s (" + sorted[0]->source + " ... " + sorted.back()->source + ")");
 }
 
 std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir) {
@@ -210,6 +264,12 @@ bool SpeedModelOptions::IsValid(std::string* why) const {
   if (!(std::isfinite(min_frequency) && min_frequency > 0)) {
     return fail("min_frequency must be > 0 Hz (got " + FormatNumber(min_frequency) + ")");
   }
+  if (model != "auto" && model != "constant" && model != "linear" && model != "gp") {
+    return fail("model must be auto, constant, linear or gp (got '" + model + "')");
+  }
+  if (!(std::isfinite(simpler_within) && simpler_within >= 0 && simpler_within <= 10)) {
+    return fail("simpler_within must be in [0, 10] (got " + FormatNumber(simpler_within) + ")");
+  }
   return true;
 }
 
@@ -241,8 +301,51 @@ SpeedModel SpeedModel::Fit(const std::vector<LearnedPolicy>& policies, const Spe
     data.output_names.assign(m.names_.begin() + b, m.names_.begin() + e);
     for (const auto& row : m.values_) data.targets.emplace_back(row.begin() + b, row.begin() + e);
     m.gps_.push_back(GaussianProcess::Fit(data, options.gp(g)));
+    m.constant_.push_back(PolynomialSpeedModel::Fit(m.gps_.back(), 0));
+    m.linear_.push_back(PolynomialSpeedModel::Fit(m.gps_.back(), 1));
   }
+  m.ChooseModels();
   return m;
+}
+
+GpPrediction SpeedModel::PredictGroup(int g, double speed, bool include_noise) const {
+  switch (kinds_[static_cast<size_t>(g)]) {
+    case SpeedModelKind::kConstant: return constant_[static_cast<size_t>(g)].Predict(speed, include_noise);
+    case SpeedModelKind::kLinear: return linear_[static_cast<size_t>(g)].Predict(speed, include_noise);
+    case SpeedModelKind::kGp: break;
+  }
+  return gps_[static_cast<size_t>(g)].Predict(speed, include_noise);
+}
+
+GpLooResult SpeedModel::LeaveOneOutGroup(int g, SpeedModelKind kind) const {
+  switch (kind) {
+    case SpeedModelKind::kConstant: return constant_[static_cast<size_t>(g)].LeaveOneOut();
+    case SpeedModelKind::kLinear: return linear_[static_cast<size_t>(g)].LeaveOneOut();
+    case SpeedModelKind::kGp: break;
+  }
+  return gps_[static_cast<size_t>(g)].LeaveOneOut(/*reestimate_mean=*/true);
+}
+
+void SpeedModel::ChooseModels() {
+  kinds_.assign(kNumSpeedGroups, SpeedModelKind::kGp);
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    if (options_.model != "auto") {
+      kinds_[static_cast<size_t>(g)] = SpeedModelKindFromName(options_.model, "model");
+      continue;
+    }
+    double score[kNumSpeedModelKinds], calibration = 0.0, best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+      ScoreLoo(gps_[static_cast<size_t>(g)], LeaveOneOutGroup(g, static_cast<SpeedModelKind>(k)), &score[k], &calibration);
+      best = std::min(best, score[k]);
+    }
+    // The simplest model within simpler_within of the best score (constant before linear before gp).
+    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+      if (score[k] <= best * (1.0 + options_.simpler_within)) {
+        kinds_[static_cast<size_t>(g)] = static_cast<SpeedModelKind>(k);
+        break;
+      }
+    }
+  }
 }
 
 SpeedGroup SpeedModel::GroupOf(int parameter) const {
@@ -263,10 +366,12 @@ SpeedPrediction SpeedModel::PredictDetail(double speed) const {
   p.speed = speed;
   p.extrapolated = Extrapolates(speed);
   for (int g = 0; g < kNumSpeedGroups; ++g) {
-    const GpPrediction gp = gps_[g].Predict(speed);
-    for (Eigen::Index d = 0; d < gp.mean.size(); ++d) {
-      p.raw_mean.push_back(gp.mean[d]);
-      p.sd.push_back(std::sqrt(std::max(0.0, gp.variance[d])));
+    const GpPrediction mean = PredictGroup(g, speed, false);
+    const GpPrediction fresh = PredictGroup(g, speed, true);
+    for (Eigen::Index d = 0; d < mean.mean.size(); ++d) {
+      p.raw_mean.push_back(mean.mean[d]);
+      p.sd_mean.push_back(std::sqrt(std::max(0.0, mean.variance[d])));
+      p.sd.push_back(std::sqrt(std::max(0.0, fresh.variance[d])));
     }
   }
   p.mean = p.raw_mean;
@@ -317,9 +422,37 @@ SpeedModelSummary SpeedModel::Summary() const {
       gs.log_marginal_likelihood += o.log_marginal_likelihood;
       gs.gradient_check_error = std::max(gs.gradient_check_error, o.gradient_check_error);
     }
+    const std::vector<std::vector<Eigen::Index>> blocks = InputBlocks(speeds_);
+    for (const auto& b : blocks) gs.replicate_speeds += b.size() > 1 ? 1 : 0;
+    gs.model = kinds_[static_cast<size_t>(g)];
+    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+      SpeedGroupSummary::Candidate c;
+      c.kind = static_cast<SpeedModelKind>(k);
+      ScoreLoo(gp, LeaveOneOutGroup(g, c.kind), &c.loso_score, &c.calibration);
+      if (c.kind == SpeedModelKind::kGp) {
+        c.log_marginal_likelihood = gs.log_marginal_likelihood;
+      } else {
+        const PolynomialSpeedModel& pm = c.kind == SpeedModelKind::kConstant ? constant_[g] : linear_[g];
+        for (double l : pm.log_marginal_likelihood()) c.log_marginal_likelihood += l;
+      }
+      if (c.kind == gs.model) gs.calibration = c.calibration;
+      gs.candidates.push_back(c);
+    }
+    {
+      char why[256];
+      const auto& c = gs.candidates;
+      if (options_.model != "auto") {
+        std::snprintf(why, sizeof why, "set by the model option");
+      } else {
+        std::snprintf(why, sizeof why, "simplest within %.0f%% of the best leave-one-speed-out score (constant %.3g, linear %.3g, gp %.3g)",
+                      100 * options_.simpler_within, c[0].loso_score, c[1].loso_score, c[2].loso_score);
+      }
+      gs.reason = why;
+    }
     s.groups.push_back(gs);
 
-    const GpLooResult loo = gp.LeaveOneOut();
+    const GpLooResult loo = LeaveOneOutGroup(g, kinds_[static_cast<size_t>(g)]);
+    const double floor = gp.options().noise_variance_floor;
     for (int d = 0; d < gp.num_outputs(); ++d) {
       SpeedParameterLoo p;
       p.name = gp.output_names()[d];
@@ -330,6 +463,13 @@ SpeedModelSummary SpeedModel::Summary() const {
       p.max_abs = loo.residual.col(d).cwiseAbs().maxCoeff();
       p.relative = p.max > p.min ? p.rmse / (p.max - p.min) : 0.0;
       p.mean_squared_z = loo.mean_squared_z[d];
+      p.replicate_sd = std::sqrt(ReplicateVariance(gp.targets(), d, blocks));
+      if (!gp.constant_output(d)) {
+        double sn2 = gp.hyperparameters(d).noise_variance;
+        if (kinds_[static_cast<size_t>(g)] == SpeedModelKind::kConstant) sn2 = constant_[g].noise_variance()[static_cast<size_t>(d)];
+        if (kinds_[static_cast<size_t>(g)] == SpeedModelKind::kLinear) sn2 = linear_[g].noise_variance()[static_cast<size_t>(d)];
+        p.model_noise_sd = gp.target_scale()[d] * std::sqrt(sn2 + floor);
+      }
       s.parameters.push_back(p);
     }
   }
@@ -339,9 +479,23 @@ SpeedModelSummary SpeedModel::Summary() const {
 std::string SpeedModelSummary::Report() const {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "speed model over %zu learned speeds (%.3g to %.3g m/s)\n", speeds.size(),
-                speeds.front(), speeds.back());
+  const size_t distinct = InputBlocks(speeds).size();
+  std::snprintf(line, sizeof line, "speed model over %zu learned policies at %zu speeds (%.3g to %.3g m/s)\n",
+                speeds.size(), distinct, speeds.front(), speeds.back());
   out += line;
+  out += "\nmodel of each group, chosen on leave-one-speed-out error (score: RMS of LOSO RMSE / spread, 1 = the mean's;\n"
+         "calibration: RMS of LOSO error / predicted sd of a newly learned policy, ~1 when honest)\n";
+  out += "group  model     calibration  score: constant  linear   gp       LML: constant  linear     gp         replicates\n";
+  for (const SpeedGroupSummary& g : groups) {
+    const auto& c = g.candidates;
+    std::snprintf(line, sizeof line, "%-6s %-9s %11.3g  %15.3g  %-7.3g  %-7.3g  %14.4g  %-9.4g  %-9.4g  %d speeds\n",
+                  g.group.c_str(), SpeedModelKindName(g.model), g.calibration, c[0].loso_score, c[1].loso_score,
+                  c[2].loso_score, c[0].log_marginal_likelihood, c[1].log_marginal_likelihood,
+                  c[2].log_marginal_likelihood, g.replicate_speeds);
+    out += line;
+  }
+  for (const SpeedGroupSummary& g : groups) out += "  " + g.group + ": " + SpeedModelKindName(g.model) + ", " + g.reason + "\n";
+  out += "\nGP fits";
   out += "\ngroup  outputs  constant  length scale (m/s)  sf2       sn2       LML        grad err  Ceres\n";
   for (const SpeedGroupSummary& g : groups) {
     if (g.shared) {
@@ -365,12 +519,13 @@ std::string SpeedModelSummary::Report() const {
       out += line;
     }
   }
-  out += "\nleave-one-speed-out error (each learned speed predicted from the others)\n";
-  out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2\n";
+  out += "\nleave-one-speed-out error of the chosen models (each learned speed, with its replicates, predicted from the\n"
+         "others); replicate sd: pooled within-speed sd of the policies (learning noise); model noise sd: what the model takes it for\n";
+  out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2  replicate sd  model noise sd\n";
   for (const SpeedParameterLoo& p : parameters) {
-    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.2f%%  %-11.4g  %.3g\n",
+    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.2f%%  %-11.4g  %-8.3g  %-12.4g  %.4g\n",
                   p.name.c_str(), p.group.c_str(), p.min, p.max, p.rmse, 100 * p.relative, p.max_abs,
-                  p.mean_squared_z);
+                  p.mean_squared_z, p.replicate_sd, p.model_noise_sd);
     out += line;
   }
   return out;
@@ -386,7 +541,17 @@ Json SpeedModelSummary::ToJson() const {
            {"log_marginal_likelihood", g.log_marginal_likelihood},
            {"gradient_check_error", g.gradient_check_error},
            {"termination_type", g.termination_type},
-           {"iterations", g.iterations}};
+           {"iterations", g.iterations},
+           {"model", SpeedModelKindName(g.model)},
+           {"calibration", g.calibration},
+           {"reason", g.reason},
+           {"replicate_speeds", g.replicate_speeds}};
+    Json cands = Json::object();
+    for (const SpeedGroupSummary::Candidate& c : g.candidates)
+      cands[SpeedModelKindName(c.kind)] = Json{{"loso_score", c.loso_score},
+                                               {"calibration", c.calibration},
+                                               {"log_marginal_likelihood", c.log_marginal_likelihood}};
+    j["candidates"] = cands;
     if (g.shared) {  // one set for the group; otherwise each output's, and none for the group
       j["length_scale"] = g.hyperparameters.length_scale;
       j["signal_variance"] = g.hyperparameters.signal_variance;
@@ -412,7 +577,9 @@ Json SpeedModelSummary::ToJson() const {
                             {"loo_rmse", p.rmse},
                             {"loo_max_abs", p.max_abs},
                             {"loo_relative", p.relative},
-                            {"loo_mean_squared_z", p.mean_squared_z}});
+                            {"loo_mean_squared_z", p.mean_squared_z},
+                            {"replicate_sd", p.replicate_sd},
+                            {"model_noise_sd", p.model_noise_sd}});
   }
   return Json{{"learned_speeds", speeds}, {"groups", groups_j}, {"parameters", params_j}};
 }
@@ -426,14 +593,21 @@ Json SpeedModel::ToJson() const {
     learned.push_back(Json{{"speed", speeds_[i]}, {"source", sources_[i]}, {"values", values_[i]}});
   }
   Json groups = Json::object();
-  for (int g = 0; g < kNumSpeedGroups; ++g) groups[SpeedGroupName(g)] = gps_[g].ToJson();
+  Json models = Json::object();
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    groups[SpeedGroupName(g)] = gps_[g].ToJson();
+    models[SpeedGroupName(g)] = Json{{"model", SpeedModelKindName(kinds_[static_cast<size_t>(g)])},
+                                     {"constant_noise_variance", constant_[static_cast<size_t>(g)].noise_variance()},
+                                     {"linear_noise_variance", linear_[static_cast<size_t>(g)].noise_variance()}};
+  }
   return Json{{"format", kFormat},
               {"version", kVersion},
               {"options", gaitlab::ToJson(options_)},
               {"parameters", names_},
               {"fixed", Json{{"wcpg", fixed_wcpg_}, {"n_bases", n_bases_}, {"intersection", intersection_}}},
               {"learned", learned},
-              {"groups", groups}};
+              {"groups", groups},
+              {"models", models}};
 }
 
 SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
@@ -466,7 +640,7 @@ SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
       m.sources_.push_back(JsonString(l, "source", at));
       m.values_.push_back(JsonNumbers(l, "values", at, m.names_.size()));
       Require(m.values_.back().size() == m.names_.size(), source + ": learned values have the wrong length");
-      Require(m.speeds_.size() < 2 || m.speeds_[m.speeds_.size() - 2] < m.speeds_.back(),
+      Require(m.speeds_.size() < 2 || m.speeds_[m.speeds_.size() - 2] <= m.speeds_.back(),
               source + ": learned speeds must be ascending");
     }
     const Json& groups = JsonField(j, "groups", where);
@@ -483,6 +657,13 @@ SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
         Require(gp.inputs()[i] == m.speeds_[i], source + ": groups." + name + " was fitted on other speeds");
       }
       m.options_.gp(g) = gp.options();
+      const std::string at = where + ".models." + name;
+      const Json& mj = JsonField(JsonField(j, "models", where), name, where + ".models");
+      m.kinds_.push_back(SpeedModelKindFromName(JsonString(mj, "model", at), at + ".model"));
+      m.constant_.push_back(PolynomialSpeedModel::WithNoise(
+          gp, 0, JsonNumbers(mj, "constant_noise_variance", at, static_cast<size_t>(gp.num_outputs()))));
+      m.linear_.push_back(PolynomialSpeedModel::WithNoise(
+          gp, 1, JsonNumbers(mj, "linear_noise_variance", at, static_cast<size_t>(gp.num_outputs()))));
     }
     m.MakePolicy(m.values_[0]);  // the fixed fields and basis make a valid policy
     return m;

@@ -1,15 +1,16 @@
-// Speed model: trot policies learned at a few speeds, generalised to every speed by Gaussian-process
-// regression of each learned parameter on speed (Pontón et al. 2014, §IV, Fig. 6), and the gait
-// table that samples it on a speed grid.
+// Speed model: trot policies learned at a few speeds, generalised to every speed by regression of
+// each learned parameter on speed (Gaussian-process regression as in Pontón et al. 2014, §IV,
+// Fig. 6, or a constant or linear model where the data say no more), and the gait table that
+// samples it on a speed grid.
 //
-// Inputs.  One TrotPolicy per learned speed (LoadLearnedPolicies).  Only the learned parameters are
+// Inputs.  One TrotPolicy per learned speed, or several (replicates: LoadLearnedPolicies).  Only the learned parameters are
 // regressed: the WCPG set {H, L, d, f, V} and the GAIN set (GainPolicy::Flatten(): 3N stiffness
 // weights, 3N damping weights and the four trunk gains).  Everything else in WcpgParams (gait,
 // k_coup, alpha, substeps, ...) and the Von Mises basis (N, ι) must be the same in every policy and
 // is copied into every prediction: regressing a constant the learner never touched would only add
 // noise, and a set of policies that disagree on it was not learned under one setting.
 //
-// Groups.  Four GaussianProcess objects.  The gain groups share one set of hyperparameters (l,
+// Groups.  Four GaussianProcess objects (and their constant and linear alternatives).  The gain groups share one set of hyperparameters (l,
 // sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
 // speeds and many outputs); the WCPG group fits each of its five parameters its own:
 //   * "wcpg"  {H, L, d, f, V}: the stride geometry and timing.  Per-parameter hyperparameters
@@ -32,10 +33,31 @@
 // speed than the rest of its group (the fit summary's leave-one-speed-out error flags it), give it
 // its own group rather than fitting every parameter alone.
 //
-// Predictions are the GP means, then clamped to what the controller accepts (SpeedModelOptions:
+// Replicates and the model of each group.  Several policies learned at one speed (different seeds)
+// are replicates: their scatter is the learning noise, measured from data (the GP fits all of them,
+// which identifies its noise variance; the report also gives each parameter's pooled within-speed
+// sd).  Each group is then predicted by one of three models, chosen on leave-one-speed-out error
+// (each learned speed held out with its replicates, predicted from the other speeds):
+//   constant  the mean over every learned policy (PolynomialSpeedModel degree 0),
+//   linear    a straight line in speed (degree 1),
+//   gp        the squared-exponential GP above;
+// the score is the RMS over the group's outputs of (leave-one-speed-out RMSE / the output's spread
+// over the learned policies): 1 is no better than predicting the mean.  The simplest model within
+// SpeedModelOptions::simpler_within of the best score wins, so a group with no speed information
+// is predicted by its mean, with the spread of the learned values as its sd.  The report gives every
+// candidate's score, calibration and log marginal likelihood, and why the winner won.
+//
+// Which sd.  SpeedPrediction::sd (and the gait table's "sd") is the sd of a *newly learned policy*
+// at that speed: the uncertainty of the model's mean plus the learning noise.  That is what a
+// policy learned there would differ from the prediction by, and what the leave-one-speed-out check
+// tests: the calibration of a group is the RMS over its held-out policies and outputs of
+// (error / predicted sd), ~1 when the sd is honest (too small an sd gives >> 1).  sd_mean is the sd
+// of the model's mean alone (latent function, no learning noise).
+//
+// Predictions are the chosen model's means, then clamped to what the controller accepts (SpeedModelOptions:
 // d within [min_duty, max_duty], H >= min_step_height, f >= min_frequency, gains >= 0); every
-// clamped parameter is named in SpeedPrediction::clamped and in the gait table.  The sd is the
-// latent function's predictive sd (no observation noise), of the unclamped mean.  Outside the
+// clamped parameter is named in SpeedPrediction::clamped and in the gait table.  Sds are of the
+// unclamped mean.  Outside the
 // learned speed range the mean reverts to the mean over the learned policies and the sd grows to the
 // prior's: Extrapolates() and the table's `extrapolated` flag mark those speeds.
 //
@@ -63,6 +85,7 @@
 
 #include "gait/trot_policy.h"
 #include "learn/gp.h"
+#include "learn/trend_model.h"
 #include "lib/config.h"
 
 namespace gaitlab {
@@ -87,9 +110,18 @@ struct LearnedPolicy {
 std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir);
 
 /// Throws Error naming the culprit's source (both sources for a pair) unless the policies can be
-/// fitted: at least 2; speeds finite, >= 0 and distinct (1e-9 m/s); no NaN/inf parameter; the same
+/// fitted: at least 2 distinct speeds (1e-9 m/s; policies at one speed are replicates); speeds
+/// finite and >= 0; no NaN/inf parameter; the same
 /// number of Von Mises bases and basis width ι; the same fixed WCPG fields (named in the message).
 void ValidateLearnedPolicies(const std::vector<LearnedPolicy>& policies);
+
+/// How a group's parameters follow the speed (see the file comment).
+enum class SpeedModelKind : int { kConstant = 0, kLinear = 1, kGp = 2 };
+constexpr int kNumSpeedModelKinds = 3;
+/// "constant", "linear", "gp".
+const char* SpeedModelKindName(SpeedModelKind kind);
+/// The kind named `name`; throws Error naming `where` and the choices otherwise.
+SpeedModelKind SpeedModelKindFromName(const std::string& name, const std::string& where);
 
 /// The four parameter groups, in the order of SpeedModel::ParameterNames().
 enum SpeedGroup : int { kGroupWcpg = 0, kGroupKp = 1, kGroupKd = 2, kGroupTrunk = 3 };
@@ -113,6 +145,8 @@ struct SpeedModelOptions {
   double max_duty{0.95};
   double min_step_height{0.005};
   double min_frequency{0.1};
+  std::string model{"auto"};
+  double simpler_within{0.05};
 
   /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
   static GpOptions PerParameter() {
@@ -133,6 +167,9 @@ struct SpeedModelOptions {
     v("max_duty", max_duty, "upper clamp of predicted duty factors");
     v("min_step_height", min_step_height, "m, lower clamp of predicted step heights (H must be > 0)");
     v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies (f must be > 0)");
+    v("model", model, "model of every group: auto (chosen per group on leave-one-speed-out error), constant, linear or gp");
+    v("simpler_within", simpler_within,
+      "auto: the simplest model whose leave-one-speed-out score is within this fraction of the best wins");
   }
   /// False, naming the field (and the group for GP options), if an option is out of range.
   bool IsValid(std::string* why) const;
@@ -149,6 +186,10 @@ struct SpeedParameterLoo {
   double max_abs{0.0};     ///< largest |LOO residual|, parameter units
   double relative{0.0};    ///< rmse / (max - min); 0 for a constant parameter
   double mean_squared_z{0.0};  ///< mean residual^2 / LOO variance: ~1 when the sd is calibrated
+  /// Pooled within-speed sd of the replicates (learning noise from data); 0 without replicates.
+  double replicate_sd{0.0};
+  /// The chosen model's noise sd (parameter units): what it takes the learning noise to be.
+  double model_noise_sd{0.0};
 };
 
 /// How one group was fitted.
@@ -165,6 +206,18 @@ struct SpeedGroupSummary {
     double log_marginal_likelihood{0.0};
   };
   std::vector<Output> per_output;
+  /// The model used for the group's predictions, and every candidate's figures.
+  SpeedModelKind model{SpeedModelKind::kGp};
+  struct Candidate {
+    SpeedModelKind kind{SpeedModelKind::kGp};
+    double loso_score{0.0};   ///< RMS over outputs of leave-one-speed-out RMSE / spread (1 = the mean's)
+    double calibration{0.0};  ///< RMS of leave-one-speed-out error / predicted sd of a new policy (~1)
+    double log_marginal_likelihood{0.0};  ///< summed over outputs, standardised units
+  };
+  std::vector<Candidate> candidates;  ///< constant, linear, gp
+  double calibration{0.0};            ///< of the chosen model
+  std::string reason;                 ///< why the model was chosen
+  int replicate_speeds{0};            ///< learned speeds with more than one policy
   double log_marginal_likelihood{0.0};  ///< summed over the group's outputs (standardised units)
   double gradient_check_error{0.0};     ///< worst over the group (see CheckGpGradient)
   std::string termination_type;         ///< Ceres outcome of the best start ("" if nothing fitted)
@@ -173,7 +226,7 @@ struct SpeedGroupSummary {
 
 /// Outcome of SpeedModel::Fit: per group and per parameter.
 struct SpeedModelSummary {
-  std::vector<double> speeds;               ///< learned speeds, ascending
+  std::vector<double> speeds;               ///< learned speed of every policy, ascending (replicates repeat)
   std::vector<SpeedGroupSummary> groups;    ///< one per SpeedGroup
   std::vector<SpeedParameterLoo> parameters;  ///< one per regressed parameter, ParameterNames() order
   /// A readable multi-line report: groups, then one line per parameter.
@@ -188,7 +241,8 @@ struct SpeedPrediction {
   TrotPolicy policy;                 ///< the clamped means, fixed fields copied
   std::vector<double> mean;          ///< per parameter (ParameterNames() order), clamped
   std::vector<double> raw_mean;      ///< per parameter, the GP mean before clamping
-  std::vector<double> sd;            ///< per parameter, predictive sd of the latent mean
+  std::vector<double> sd;            ///< per parameter, sd of a newly learned policy (learning noise included)
+  std::vector<double> sd_mean;       ///< per parameter, sd of the model's mean alone
   std::vector<std::string> clamped;  ///< names of the parameters that were clamped
 };
 
@@ -215,11 +269,14 @@ class SpeedModel {
 
   /// Names of the regressed parameters: H, L, d, f, V, then GainPolicy::FlatNames().
   const std::vector<std::string>& ParameterNames() const { return names_; }
-  const std::vector<double>& speeds() const { return speeds_; }         ///< learned, ascending
-  const std::vector<std::string>& sources() const { return sources_; }  ///< per learned speed
-  /// The learned parameter values, one row per learned speed, ParameterNames() order.
+  /// Learned speed of every policy, ascending (a speed with replicates appears once per policy).
+  const std::vector<double>& speeds() const { return speeds_; }
+  const std::vector<std::string>& sources() const { return sources_; }  ///< per policy
+  /// The learned parameter values, one row per policy, ParameterNames() order.
   const std::vector<std::vector<double>>& training_values() const { return values_; }
   const GaussianProcess& group(int g) const { return gps_[g]; }
+  /// The model that predicts group g.
+  SpeedModelKind group_model(int g) const { return kinds_.at(static_cast<size_t>(g)); }
   /// Group of each parameter (ParameterNames() order).
   SpeedGroup GroupOf(int parameter) const;
   const SpeedModelOptions& options() const { return options_; }
@@ -248,6 +305,11 @@ class SpeedModel {
   std::vector<std::string> sources_;
   std::vector<std::vector<double>> values_;
   std::vector<GaussianProcess> gps_;        // kNumSpeedGroups
+  std::vector<PolynomialSpeedModel> constant_, linear_;  // kNumSpeedGroups each
+  std::vector<SpeedModelKind> kinds_;       // kNumSpeedGroups: the model each group is predicted by
+  GpPrediction PredictGroup(int g, double speed, bool include_noise) const;
+  GpLooResult LeaveOneOutGroup(int g, SpeedModelKind kind) const;
+  void ChooseModels();
   std::vector<int> group_begin_;            // first parameter of each group, kNumSpeedGroups + 1
   int n_bases_{8};
   double intersection_{0.3};

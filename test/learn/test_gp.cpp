@@ -448,19 +448,35 @@ TEST(GpPredict, VarianceIsNearZeroAtTheTrainingPointsAndGrowsAwayFromThem) {
 }
 
 // ---------------------------------------------------------------------------------------------
-TEST(GpLeaveOneOut, ClosedFormAgreesWithRemovingEachPointInTurn) {
-  const Synthetic s = MakeSynthetic({0.4, 0.4}, 9u);
-  const GaussianProcess gp = GaussianProcess::Fit(s.data);
-  const GpLooResult loo = gp.LeaveOneOut();
+// Several noisy replicates at each of a few speeds, from a smooth function with known noise sd.
+GpData ReplicatedData(int speeds, int replicates, double noise_sd, std::uint32_t seed) {
+  Normal normal(seed);
+  GpData data;
+  for (int i = 0; i < speeds; ++i) {
+    const double v = 0.25 * (i + 1);
+    for (int r = 0; r < replicates; ++r) {
+      data.inputs.push_back(v);
+      data.targets.push_back({3.0 + std::sin(2.0 * v) + noise_sd * normal(), 10.0 * v + 5.0 * noise_sd * normal()});
+    }
+  }
+  return data;
+}
+
+// Brute force: condition the GP on the rows at other speeds only (K of the kept rows, the
+// standardisation held fixed), with the kept rows' mean as the offset when `reestimate`.
+void ExpectLeaveSpeedOutByBruteForce(const GaussianProcess& gp, bool reestimate) {
+  const GpLooResult loo = gp.LeaveOneOut(reestimate);
   const int n = gp.num_inputs();
   const double floor = gp.options().noise_variance_floor;
-  for (int d = 0; d < 2; ++d) {
+  for (int d = 0; d < gp.num_outputs(); ++d) {
     const GpHyperparameters& h = gp.hyperparameters(d);
     const double mean = gp.target_mean()[d], scale = gp.target_scale()[d];
     for (int out = 0; out < n; ++out) {
       std::vector<int> keep;
-      for (int i = 0; i < n; ++i) if (i != out) keep.push_back(i);
-      const int m = n - 1;
+      for (int i = 0; i < n; ++i) {
+        if (gp.inputs()[i] != gp.inputs()[out]) keep.push_back(i);
+      }
+      const int m = static_cast<int>(keep.size());
       Eigen::MatrixXd K(m, m);
       Eigen::VectorXd k(m), y(m);
       for (int a = 0; a < m; ++a) {
@@ -471,14 +487,19 @@ TEST(GpLeaveOneOut, ClosedFormAgreesWithRemovingEachPointInTurn) {
         k[a] = SquaredExponential(gp.inputs()[out], gp.inputs()[keep[a]], h.length_scale, h.signal_variance);
         y[a] = (gp.targets()(keep[a], d) - mean) / scale;
       }
+      const double offset = reestimate ? y.mean() : 0.0;
       const Eigen::LLT<Eigen::MatrixXd> llt(K);
-      const double mu = mean + scale * k.dot(llt.solve(y));
+      const Eigen::VectorXd centred = y.array() - offset;
+      const double mu = mean + scale * (offset + k.dot(llt.solve(centred)));
       const double var = scale * scale * (h.signal_variance + h.noise_variance + floor - k.dot(llt.solve(k)));
-      EXPECT_NEAR(loo.mean(out, d), mu, 1e-8 * scale) << "point " << out;
-      EXPECT_NEAR(loo.variance(out, d), var, 1e-6 * var) << "point " << out;
-      EXPECT_NEAR(loo.residual(out, d), gp.targets()(out, d) - mu, 1e-8 * scale);
+      EXPECT_NEAR(loo.mean(out, d), mu, 1e-8 * scale) << "row " << out << (reestimate ? " (re-estimated mean)" : "");
+      EXPECT_NEAR(loo.variance(out, d), var, 1e-6 * var) << "row " << out;
     }
   }
+}
+
+TEST(GpLeaveOneOut, ClosedFormAgreesWithRemovingEachPointInTurn) {
+  ExpectLeaveSpeedOutByBruteForce(GaussianProcess::Fit(MakeSynthetic({0.4, 0.4}, 9u).data), false);
 }
 
 TEST(GpLeaveOneOut, ErrorIsFiniteAndFarBelowTheSpreadOfTheTargets) {
@@ -584,12 +605,41 @@ TEST(GpInput, OneTrainingSpeedIsAnError) {
   ExpectErrorMentioning([&] { GaussianProcess::Fit(data); }, "at least 2");
 }
 
-TEST(GpInput, DuplicateSpeedsAreAnErrorNamingBoth) {
+TEST(GpInput, ReplicatesAreAllowedButOneDistinctSpeedIsAnError) {
   GpData data = SmoothPolicy();
-  data.inputs[4] = data.inputs[1];
-  ExpectErrorMentioning([&] { GaussianProcess::Fit(data); }, "training inputs 1 and 4 are duplicates");
-  data.inputs[4] = data.inputs[1] + 1e-13;
-  ExpectErrorMentioning([&] { GaussianProcess::Fit(data); }, "duplicates");
+  data.inputs[4] = data.inputs[1];  // a second policy learned at the speed of row 1
+  const GaussianProcess gp = GaussianProcess::Fit(data);
+  EXPECT_EQ(InputBlocks(data.inputs).size(), data.inputs.size() - 1);
+  EXPECT_TRUE(gp.LeaveOneOut().rmse.allFinite());
+  GpData same;
+  same.inputs = {0.7, 0.7, 0.7 + 1e-13};
+  same.targets = {{1.0}, {1.2}, {0.9}};
+  ExpectErrorMentioning([&] { GaussianProcess::Fit(same); }, "at least 2 distinct inputs");
+}
+
+TEST(GpLeaveOneOut, HoldsOutEachSpeedWithAllItsReplicates) {
+  const GaussianProcess gp = GaussianProcess::Fit(ReplicatedData(6, 3, 0.1, 3u));
+  ExpectLeaveSpeedOutByBruteForce(gp, false);
+}
+
+TEST(GpLeaveOneOut, ReestimatingTheMeanCentresOnTheRowsAtTheOtherSpeeds) {
+  ExpectLeaveSpeedOutByBruteForce(GaussianProcess::Fit(ReplicatedData(6, 3, 0.1, 4u)), true);
+  ExpectLeaveSpeedOutByBruteForce(GaussianProcess::Fit(SmoothPolicy()), true);
+}
+
+TEST(GpFit, ReplicatesIdentifyTheNoiseVarianceFromData) {
+  // 8 speeds x 4 replicates, noise sd 0.1 on output 0 and 0.5 on output 1 (per-output fits): the
+  // fitted noise, in original units, matches the true one within the sampling spread of 24
+  // residual degrees of freedom (a factor 1.6 either way covers > 3 sigma of the variance).
+  GpOptions options;
+  options.shared_hyperparameters = false;
+  const GaussianProcess gp = GaussianProcess::Fit(ReplicatedData(8, 4, 0.1, 7u), options);
+  const double truth[2] = {0.1, 0.5};
+  for (int d = 0; d < 2; ++d) {
+    const double sd = gp.target_scale()[d] * std::sqrt(gp.hyperparameters(d).noise_variance);
+    EXPECT_GT(sd, truth[d] / 1.6) << "output " << d;
+    EXPECT_LT(sd, truth[d] * 1.6) << "output " << d;
+  }
 }
 
 TEST(GpInput, NonFiniteSpeedsAreAnErrorNamingTheRow) {

@@ -270,7 +270,14 @@ TEST(SpeedModel, SummaryReportsEachGroupAndTheLeaveOneSpeedOutErrorOfEveryParame
   for (int g = 0; g < kNumSpeedGroups; ++g) {
     EXPECT_LT(s.groups[g].gradient_check_error, 1e-4) << s.groups[g].group;
     EXPECT_GT(s.groups[g].hyperparameters.length_scale, 0.0);
-    const GpLooResult loo = model.group(g).LeaveOneOut();
+    // The figures are the chosen model's, held out speed by speed (the GP re-centred on the other
+    // speeds' mean, as the constant and linear models estimate theirs).
+    const SpeedModelKind kind = model.group_model(g);
+    const GpLooResult loo = kind == SpeedModelKind::kGp
+                                ? model.group(g).LeaveOneOut(true)
+                                : PolynomialSpeedModel::Fit(model.group(g), kind == SpeedModelKind::kLinear ? 1 : 0).LeaveOneOut();
+    EXPECT_EQ(s.groups[g].candidates.size(), 3u);
+    EXPECT_EQ(s.groups[g].model, kind);
     for (int d = 0; d < model.group(g).num_outputs(); ++d) {
       const SpeedParameterLoo* p = nullptr;
       for (const auto& q : s.parameters) {
@@ -315,9 +322,14 @@ TEST(SpeedModel, SavedAndLoadedModelPredictsIdentically) {
     const SpeedPrediction a = model.PredictDetail(v), b = loaded.PredictDetail(v);
     EXPECT_EQ(a.mean, b.mean) << v;
     EXPECT_EQ(a.sd, b.sd) << v;
+    EXPECT_EQ(a.sd_mean, b.sd_mean) << v;
     EXPECT_EQ(a.clamped, b.clamped) << v;
   }
   EXPECT_EQ(loaded.Summary().ToJson(), model.Summary().ToJson());
+  for (int g = 0; g < kNumSpeedGroups; ++g) EXPECT_EQ(loaded.group_model(g), model.group_model(g));
+  Json old = model.ToJson();
+  old["version"] = 1;  // GP-only models whose sd left the learning noise out: refused by name
+  ExpectErrorNaming([&] { SpeedModel::FromJson(old, "old.json"); }, {"old.json", "version 1"}, true);
   Json broken = model.ToJson();
   broken["groups"].erase("kd");
   ExpectErrorNaming([&] { SpeedModel::FromJson(broken, "broken.json"); }, {"broken.json", "kd"}, true);
@@ -462,13 +474,122 @@ TEST(SpeedModelInput, OnePolicyIsAnErrorNamingTheFolder) {
   ExpectErrorNaming([] { SpeedModel::Fit(SyntheticSet({1.0})); }, {">= 2 speeds", "synthetic_v1"}, true);
 }
 
-TEST(SpeedModelInput, DuplicateSpeedsAreAnErrorNamingBothFiles) {
+TEST(SpeedModelInput, PoliciesAtOneSpeedAreReplicatesButOneSpeedAloneIsAnError) {
   TempDir dir("dup");
   WritePolicy(dir / "a.json", 1.0, SyntheticPolicy(1.0));
   WritePolicy(dir / "b.json", 1.0, SyntheticPolicy(1.1));
-  WritePolicy(dir / "c.json", 0.5, SyntheticPolicy(0.5));
-  ExpectErrorNaming([&] { LoadLearnedPolicies(dir.path.string()); }, {"duplicate speed", dir / "a.json", dir / "b.json"},
+  ExpectErrorNaming([&] { LoadLearnedPolicies(dir.path.string()); }, {"2 distinct speeds", dir / "a.json", dir / "b.json"},
                     true);
+  WritePolicy(dir / "c.json", 0.5, SyntheticPolicy(0.5));
+  const std::vector<LearnedPolicy> set = LoadLearnedPolicies(dir.path.string());
+  ASSERT_EQ(set.size(), 3u);
+  const SpeedModel model = SpeedModel::Fit(set);
+  EXPECT_EQ(model.speeds(), (std::vector<double>{0.5, 1.0, 1.0}));
+  EXPECT_EQ(model.Summary().groups[kGroupWcpg].replicate_speeds, 1);
+}
+
+// Policies as a learner would give them: at each of `speeds`, `replicates` policies whose WCPG
+// follows the synthetic schedules plus learning noise (2% of each value), whose 48 joint-gain
+// weights carry no speed information at all (the RCF weight times 1 + 0.1 z, z ~ N(0, 1) per
+// policy) and whose trunk gains follow the synthetic schedules plus 2% noise.
+std::vector<LearnedPolicy> NoisySet(const std::vector<double>& speeds, int replicates, std::uint64_t seed) {
+  RandomStream normal(seed);
+  std::vector<LearnedPolicy> set;
+  const GainPolicy rcf = GainPolicy::RcfDefaults(0.4, 8);
+  for (double v : speeds) {
+    for (int r = 0; r < replicates; ++r) {
+      TrotPolicy p = SyntheticPolicy(v);
+      p.wcpg.H *= 1.0 + 0.02 * normal.Normal();
+      p.wcpg.d *= 1.0 + 0.02 * normal.Normal();
+      p.wcpg.f *= 1.0 + 0.02 * normal.Normal();
+      p.wcpg.V *= 1.0 + 0.02 * normal.Normal();
+      p.wcpg.L *= 1.0 + 0.02 * normal.Normal();
+      for (int k = 0; k < 6; ++k) {
+        PhaseScheduledGain& g = k < 3 ? p.gains.kp[k] : p.gains.kd[k - 3];
+        const PhaseScheduledGain& base = k < 3 ? rcf.kp[k] : rcf.kd[k - 3];
+        std::vector<double> w = base.weights();
+        for (double& x : w) x *= 1.0 + 0.1 * normal.Normal();
+        g.set_weights(w);
+      }
+      p.gains.kp_roll *= 1.0 + 0.02 * normal.Normal();
+      p.gains.kd_roll *= 1.0 + 0.02 * normal.Normal();
+      p.gains.kp_pitch *= 1.0 + 0.02 * normal.Normal();
+      p.gains.kd_pitch *= 1.0 + 0.02 * normal.Normal();
+      set.push_back({v, p, "noisy_v" + std::to_string(v) + "_r" + std::to_string(r)});
+    }
+  }
+  return set;
+}
+
+TEST(SpeedModel, AGroupWithNoSpeedInformationGetsTheConstantModelWithTheLearningNoiseAsItsSd) {
+  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 11));
+  EXPECT_EQ(model.group_model(kGroupKp), SpeedModelKind::kConstant);
+  EXPECT_EQ(model.group_model(kGroupKd), SpeedModelKind::kConstant);
+  EXPECT_NE(model.group_model(kGroupWcpg), SpeedModelKind::kConstant);  // V, f, d follow the speed
+  const SpeedModelSummary s = model.Summary();
+  // The weights' true sd is 10% of the RCF weight.  The replicates' pooled sd (14 degrees of
+  // freedom per weight), the model's noise sd and the predicted sd of a new policy (the mean of 21
+  // policies adds ~2%) all find it: over the 48 weights the mean square of estimate / truth is
+  // within 15% of 1 (672 degrees of freedom: > 3 sigma), and every single ratio within the 99.9%
+  // range of a chi distribution with 14 degrees of freedom ([0.47, 1.6], widened to [0.45, 1.8]).
+  const GainPolicy rcf = GainPolicy::RcfDefaults(0.4, 8);
+  const std::vector<double> truth = rcf.Flatten();
+  const SpeedPrediction p = model.PredictDetail(0.9);
+  double r2[3] = {0, 0, 0};
+  int weights = 0;
+  for (size_t k = 0; k < s.parameters.size(); ++k) {
+    const SpeedParameterLoo& q = s.parameters[k];
+    if (q.group != "kp" && q.group != "kd") continue;
+    const double sd = 0.1 * truth[k - 5];
+    const double ratio[3] = {q.replicate_sd / sd, q.model_noise_sd / sd, p.sd[k] / sd};
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_GT(ratio[j], 0.45) << q.name << " estimate " << j;
+      EXPECT_LT(ratio[j], 1.8) << q.name << " estimate " << j;
+      r2[j] += ratio[j] * ratio[j];
+    }
+    ++weights;
+    // The mean of n = 21 policies under the constant model: sd_mean / sd = 1 / sqrt(n + 1) (+ prior).
+    EXPECT_NEAR(p.sd_mean[k] / p.sd[k], 1.0 / std::sqrt(22.0), 0.01) << q.name;
+  }
+  ASSERT_EQ(weights, 48);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(r2[j] / weights, 1.0, 0.15) << "estimate " << j;
+  for (const SpeedGroupSummary& g : s.groups) {
+    EXPECT_GE(g.calibration, 0.5) << g.group;
+    EXPECT_LE(g.calibration, 2.0) << g.group;
+  }
+}
+
+TEST(SpeedModel, SdOfANewPolicyCoversPoliciesLearnedAtUnseenSpeeds) {
+  // Independent check of the sd: draw new noisy policies at speeds between and beside the learned
+  // ones from the same process, and compare their distance from the prediction with the sd.
+  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 12));
+  const std::vector<LearnedPolicy> fresh = NoisySet({0.4, 0.9, 1.1, 1.6}, 5, 99);
+  double z2[kNumSpeedGroups] = {0, 0, 0, 0};
+  int count[kNumSpeedGroups] = {0, 0, 0, 0};
+  for (const LearnedPolicy& lp : fresh) {
+    const SpeedPrediction p = model.PredictDetail(lp.speed);
+    const std::vector<double> truth = Values(lp.policy);
+    for (size_t k = 0; k < truth.size(); ++k) {
+      if (p.sd[k] == 0.0) continue;  // kd_pitch: constant in the synthetic schedules
+      const int g = model.GroupOf(static_cast<int>(k));
+      z2[g] += std::pow((truth[k] - p.raw_mean[k]) / p.sd[k], 2);
+      ++count[g];
+    }
+  }
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    const double rms = std::sqrt(z2[g] / count[g]);
+    EXPECT_GT(rms, 0.5) << SpeedGroupName(g);
+    EXPECT_LT(rms, 2.0) << SpeedGroupName(g);
+  }
+}
+
+TEST(SpeedModel, TheModelOptionForcesOneModelOnEveryGroup) {
+  for (const char* kind : {"constant", "linear", "gp"}) {
+    SpeedModelOptions o;
+    o.model = kind;
+    const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 2, 13), o);
+    for (int g = 0; g < kNumSpeedGroups; ++g) EXPECT_STREQ(SpeedModelKindName(model.group_model(g)), kind);
+  }
 }
 
 TEST(SpeedModelInput, BadSpeedsAreErrorsNamingTheFile) {
@@ -527,6 +648,8 @@ TEST(SpeedModelOptionsValidation, EachInvalidOptionIsRejectedByName) {
       {"min_step_height", [](SpeedModelOptions* o) { o->min_step_height = 0; }},
       {"min_frequency", [](SpeedModelOptions* o) { o->min_frequency = std::nan(""); }},
       {"gp_kd: restarts", [](SpeedModelOptions* o) { o->kd_gp.restarts = -1; }},
+      {"model", [](SpeedModelOptions* o) { o->model = "cubic"; }},
+      {"simpler_within", [](SpeedModelOptions* o) { o->simpler_within = -0.1; }},
   };
   EXPECT_TRUE(SpeedModelOptions{}.IsValid(nullptr));
   for (const auto& [name, breaker] : cases) {
