@@ -124,7 +124,8 @@ Json GaitTableJson(const SpeedModel& model) {
                            {"profiles", Profiles(policy.gains, {}, phases)}});
   }
   Json models = Json::object();
-  for (int g = 0; g < kNumSpeedGroups; ++g) models[SpeedGroupName(g)] = SpeedModelKindName(model.group_model(g));
+  for (size_t k = 0; k < model.ParameterNames().size(); ++k)
+    models[model.ParameterNames()[k]] = SpeedModelKindName(model.parameter_model(static_cast<int>(k)));
   return Json{{"format", kFormat},
               {"version", kVersion},
               {"speeds", speeds},

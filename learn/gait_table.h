@@ -4,7 +4,7 @@
 // 1e-9 m/s, so 0.3 is the double 0.3).  JSON layout (format "gaitlab-gait-table", version 1):
 //   {"format", "version",
 //    "speeds": [grid], "learned_speeds": [...] (one per policy; replicates repeat),
-//    "sd": what the sds are, "models": {"wcpg": "gp" | "linear" | "constant", ...},
+//    "sd": what the sds are, "models": {"H": "gp" | "linear" | "constant", ... per parameter},
 //    "parameters": [ParameterNames()],
 //    "fixed": {"wcpg": {fixed WCPG fields}, "n_bases": N, "intersection": ι},
 //    "rows": [{"speed", "extrapolated": bool, "clamped": [names],

@@ -308,13 +308,58 @@ SpeedModel SpeedModel::Fit(const std::vector<LearnedPolicy>& policies, const Spe
   return m;
 }
 
-GpPrediction SpeedModel::PredictGroup(int g, double speed, bool include_noise) const {
-  switch (kinds_[static_cast<size_t>(g)]) {
+GpPrediction SpeedModel::PredictKind(int g, SpeedModelKind kind, double speed, bool include_noise) const {
+  switch (kind) {
     case SpeedModelKind::kConstant: return constant_[static_cast<size_t>(g)].Predict(speed, include_noise);
     case SpeedModelKind::kLinear: return linear_[static_cast<size_t>(g)].Predict(speed, include_noise);
     case SpeedModelKind::kGp: break;
   }
   return gps_[static_cast<size_t>(g)].Predict(speed, include_noise);
+}
+
+GpPrediction SpeedModel::PredictGroup(int g, double speed, bool include_noise) const {
+  const std::vector<SpeedModelKind>& kinds = kinds_[static_cast<size_t>(g)];
+  GpPrediction by_kind[kNumSpeedModelKinds];
+  GpPrediction out;
+  out.mean.resize(static_cast<Eigen::Index>(kinds.size()));
+  out.variance.resize(static_cast<Eigen::Index>(kinds.size()));
+  for (size_t d = 0; d < kinds.size(); ++d) {
+    GpPrediction& p = by_kind[static_cast<int>(kinds[d])];
+    if (p.mean.size() == 0) p = PredictKind(g, kinds[d], speed, include_noise);
+    out.mean[static_cast<Eigen::Index>(d)] = p.mean[static_cast<Eigen::Index>(d)];
+    out.variance[static_cast<Eigen::Index>(d)] = p.variance[static_cast<Eigen::Index>(d)];
+  }
+  return out;
+}
+
+GpLooResult SpeedModel::LeaveOneOutChosen(int g) const {
+  const std::vector<SpeedModelKind>& kinds = kinds_[static_cast<size_t>(g)];
+  GpLooResult by_kind[kNumSpeedModelKinds];
+  GpLooResult out = LeaveOneOutGroup(g, kinds[0]);
+  for (size_t d = 1; d < kinds.size(); ++d) {
+    GpLooResult& r = by_kind[static_cast<int>(kinds[d])];
+    if (r.mean.size() == 0) r = LeaveOneOutGroup(g, kinds[d]);
+    const Eigen::Index c = static_cast<Eigen::Index>(d);
+    out.mean.col(c) = r.mean.col(c);
+    out.variance.col(c) = r.variance.col(c);
+    out.residual.col(c) = r.residual.col(c);
+    out.rmse[c] = r.rmse[c];
+    out.mean_squared_z[c] = r.mean_squared_z[c];
+  }
+  return out;
+}
+
+SpeedModelKind SpeedModel::group_model(int g) const {
+  const std::vector<SpeedModelKind>& kinds = kinds_.at(static_cast<size_t>(g));
+  for (SpeedModelKind k : kinds) {
+    Require(k == kinds[0], std::string("speed model: group ") + SpeedGroupName(g) + " has a model per parameter");
+  }
+  return kinds[0];
+}
+
+SpeedModelKind SpeedModel::parameter_model(int parameter) const {
+  const int g = GroupOf(parameter);
+  return kinds_[static_cast<size_t>(g)][static_cast<size_t>(parameter - group_begin_[g])];
 }
 
 GpLooResult SpeedModel::LeaveOneOutGroup(int g, SpeedModelKind kind) const {
@@ -327,24 +372,45 @@ GpLooResult SpeedModel::LeaveOneOutGroup(int g, SpeedModelKind kind) const {
 }
 
 void SpeedModel::ChooseModels() {
-  kinds_.assign(kNumSpeedGroups, SpeedModelKind::kGp);
+  kinds_.clear();
   for (int g = 0; g < kNumSpeedGroups; ++g) {
+    const size_t D = static_cast<size_t>(gps_[static_cast<size_t>(g)].num_outputs());
     if (options_.model != "auto") {
-      kinds_[static_cast<size_t>(g)] = SpeedModelKindFromName(options_.model, "model");
-      continue;
+      kinds_.emplace_back(D, SpeedModelKindFromName(options_.model, "model"));
+    } else {
+      kinds_.push_back(AutoModels(g));
     }
-    double score[kNumSpeedModelKinds], calibration = 0.0, best = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
-      ScoreLoo(gps_[static_cast<size_t>(g)], LeaveOneOutGroup(g, static_cast<SpeedModelKind>(k)), &score[k], &calibration);
-      best = std::min(best, score[k]);
-    }
-    // The simplest model within simpler_within of the best score (constant before linear before gp).
-    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
-      if (score[k] <= best * (1.0 + options_.simpler_within)) {
-        kinds_[static_cast<size_t>(g)] = static_cast<SpeedModelKind>(k);
-        break;
+  }
+}
+
+std::vector<SpeedModelKind> SpeedModel::AutoModels(int g) const {
+  {
+    const GaussianProcess& gp = gps_[static_cast<size_t>(g)];
+    const size_t D = static_cast<size_t>(gp.num_outputs());
+    // The simplest model within simpler_within of the best score (constant before linear before
+    // gp): over the whole group when it shares its GP hyperparameters, else output by output.
+    auto simplest = [this](const double* score) {
+      const double best = *std::min_element(score, score + kNumSpeedModelKinds);
+      for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+        if (score[k] <= best * (1.0 + options_.simpler_within)) return static_cast<SpeedModelKind>(k);
       }
+      return SpeedModelKind::kGp;
+    };
+    GpLooResult loo[kNumSpeedModelKinds];
+    double score[kNumSpeedModelKinds], calibration = 0.0;
+    for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+      loo[k] = LeaveOneOutGroup(g, static_cast<SpeedModelKind>(k));
+      ScoreLoo(gp, loo[k], &score[k], &calibration);
     }
+    if (gp.options().shared_hyperparameters) return std::vector<SpeedModelKind>(D, simplest(score));
+    std::vector<SpeedModelKind> kinds(D, SpeedModelKind::kGp);
+    for (size_t d = 0; d < D; ++d) {
+      if (gp.constant_output(static_cast<int>(d))) continue;
+      double own[kNumSpeedModelKinds];
+      for (int k = 0; k < kNumSpeedModelKinds; ++k) own[k] = loo[k].rmse[static_cast<Eigen::Index>(d)];
+      kinds[d] = simplest(own);
+    }
+    return kinds;
   }
 }
 
@@ -424,7 +490,11 @@ SpeedModelSummary SpeedModel::Summary() const {
     }
     const std::vector<std::vector<Eigen::Index>> blocks = InputBlocks(speeds_);
     for (const auto& b : blocks) gs.replicate_speeds += b.size() > 1 ? 1 : 0;
-    gs.model = kinds_[static_cast<size_t>(g)];
+    gs.output_models = kinds_[static_cast<size_t>(g)];
+    gs.model = gs.output_models[0];
+    gs.per_output_models = !gp.options().shared_hyperparameters && options_.model == "auto";
+    gs.auto_models = AutoModels(g);
+    ScoreLoo(gp, LeaveOneOutChosen(g), &gs.loso_score, &gs.calibration);
     for (int k = 0; k < kNumSpeedModelKinds; ++k) {
       SpeedGroupSummary::Candidate c;
       c.kind = static_cast<SpeedModelKind>(k);
@@ -435,14 +505,26 @@ SpeedModelSummary SpeedModel::Summary() const {
         const PolynomialSpeedModel& pm = c.kind == SpeedModelKind::kConstant ? constant_[g] : linear_[g];
         for (double l : pm.log_marginal_likelihood()) c.log_marginal_likelihood += l;
       }
-      if (c.kind == gs.model) gs.calibration = c.calibration;
       gs.candidates.push_back(c);
     }
     {
       char why[256];
       const auto& c = gs.candidates;
       if (options_.model != "auto") {
-        std::snprintf(why, sizeof why, "set by the model option");
+        std::string would;
+        for (size_t d = 0; d < gs.auto_models.size(); ++d) {
+          const std::string k = SpeedModelKindName(gs.auto_models[d]);
+          if (gp.options().shared_hyperparameters) {
+            would = k;
+            break;
+          }
+          would += (d ? ", " : "") + gp.output_names()[d] + " " + k;
+        }
+        std::snprintf(why, sizeof why, "set by the model option (auto would choose %s; scores: constant %.3g, linear %.3g, gp %.3g)",
+                      would.c_str(), gs.candidates[0].loso_score, gs.candidates[1].loso_score, gs.candidates[2].loso_score);
+      } else if (gs.per_output_models) {
+        std::snprintf(why, sizeof why, "each parameter (own GP hyperparameters) the simplest within %.0f%% of its best leave-one-speed-out RMSE",
+                      100 * options_.simpler_within);
       } else {
         std::snprintf(why, sizeof why, "simplest within %.0f%% of the best leave-one-speed-out score (constant %.3g, linear %.3g, gp %.3g)",
                       100 * options_.simpler_within, c[0].loso_score, c[1].loso_score, c[2].loso_score);
@@ -451,7 +533,7 @@ SpeedModelSummary SpeedModel::Summary() const {
     }
     s.groups.push_back(gs);
 
-    const GpLooResult loo = LeaveOneOutGroup(g, kinds_[static_cast<size_t>(g)]);
+    const GpLooResult loo = LeaveOneOutChosen(g);
     const double floor = gp.options().noise_variance_floor;
     for (int d = 0; d < gp.num_outputs(); ++d) {
       SpeedParameterLoo p;
@@ -465,9 +547,11 @@ SpeedModelSummary SpeedModel::Summary() const {
       p.mean_squared_z = loo.mean_squared_z[d];
       p.replicate_sd = std::sqrt(ReplicateVariance(gp.targets(), d, blocks));
       if (!gp.constant_output(d)) {
+        const SpeedModelKind kind = kinds_[static_cast<size_t>(g)][static_cast<size_t>(d)];
         double sn2 = gp.hyperparameters(d).noise_variance;
-        if (kinds_[static_cast<size_t>(g)] == SpeedModelKind::kConstant) sn2 = constant_[g].noise_variance()[static_cast<size_t>(d)];
-        if (kinds_[static_cast<size_t>(g)] == SpeedModelKind::kLinear) sn2 = linear_[g].noise_variance()[static_cast<size_t>(d)];
+        if (kind == SpeedModelKind::kConstant) sn2 = constant_[g].noise_variance()[static_cast<size_t>(d)];
+        if (kind == SpeedModelKind::kLinear) sn2 = linear_[g].noise_variance()[static_cast<size_t>(d)];
+        p.model = kind;
         p.model_noise_sd = gp.target_scale()[d] * std::sqrt(sn2 + floor);
       }
       s.parameters.push_back(p);
@@ -489,12 +573,21 @@ std::string SpeedModelSummary::Report() const {
   for (const SpeedGroupSummary& g : groups) {
     const auto& c = g.candidates;
     std::snprintf(line, sizeof line, "%-6s %-9s %11.3g  %15.3g  %-7.3g  %-7.3g  %14.4g  %-9.4g  %-9.4g  %d speeds\n",
-                  g.group.c_str(), SpeedModelKindName(g.model), g.calibration, c[0].loso_score, c[1].loso_score,
+                  g.group.c_str(), g.per_output_models ? "per param" : SpeedModelKindName(g.model), g.calibration, c[0].loso_score, c[1].loso_score,
                   c[2].loso_score, c[0].log_marginal_likelihood, c[1].log_marginal_likelihood,
                   c[2].log_marginal_likelihood, g.replicate_speeds);
     out += line;
   }
-  for (const SpeedGroupSummary& g : groups) out += "  " + g.group + ": " + SpeedModelKindName(g.model) + ", " + g.reason + "\n";
+  for (const SpeedGroupSummary& g : groups) {
+    out += "  " + g.group + ": " + (g.per_output_models ? "per parameter" : SpeedModelKindName(g.model)) + ", " + g.reason;
+    if (g.per_output_models) {
+      std::string list;
+      for (const SpeedParameterLoo& p : parameters)
+        if (p.group == g.group) list += (list.empty() ? "" : ", ") + p.name + " " + SpeedModelKindName(p.model);
+      out += ": " + list;
+    }
+    out += "\n";
+  }
   out += "\nGP fits";
   out += "\ngroup  outputs  constant  length scale (m/s)  sf2       sn2       LML        grad err  Ceres\n";
   for (const SpeedGroupSummary& g : groups) {
@@ -521,10 +614,10 @@ std::string SpeedModelSummary::Report() const {
   }
   out += "\nleave-one-speed-out error of the chosen models (each learned speed, with its replicates, predicted from the\n"
          "others); replicate sd: pooled within-speed sd of the policies (learning noise); model noise sd: what the model takes it for\n";
-  out += "parameter      group  learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2  replicate sd  model noise sd\n";
+  out += "parameter      group  model     learned min   learned max   LOO RMSE     RMSE/range  max |err|    mean z^2  replicate sd  model noise sd\n";
   for (const SpeedParameterLoo& p : parameters) {
-    std::snprintf(line, sizeof line, "%-14s %-6s %-12.5g  %-12.5g  %-11.4g  %9.2f%%  %-11.4g  %-8.3g  %-12.4g  %.4g\n",
-                  p.name.c_str(), p.group.c_str(), p.min, p.max, p.rmse, 100 * p.relative, p.max_abs,
+    std::snprintf(line, sizeof line, "%-14s %-6s %-9s %-12.5g  %-12.5g  %-11.4g  %9.2f%%  %-11.4g  %-8.3g  %-12.4g  %.4g\n",
+                  p.name.c_str(), p.group.c_str(), SpeedModelKindName(p.model), p.min, p.max, p.rmse, 100 * p.relative, p.max_abs,
                   p.mean_squared_z, p.replicate_sd, p.model_noise_sd);
     out += line;
   }
@@ -542,9 +635,15 @@ Json SpeedModelSummary::ToJson() const {
            {"gradient_check_error", g.gradient_check_error},
            {"termination_type", g.termination_type},
            {"iterations", g.iterations},
-           {"model", SpeedModelKindName(g.model)},
+           {"model", g.per_output_models ? "per_parameter" : SpeedModelKindName(g.model)},
+           {"loso_score", g.loso_score},
            {"calibration", g.calibration},
            {"reason", g.reason},
+           {"auto_models", [&] {
+              std::vector<std::string> k;
+              for (SpeedModelKind m : g.auto_models) k.push_back(SpeedModelKindName(m));
+              return k;
+            }()},
            {"replicate_speeds", g.replicate_speeds}};
     Json cands = Json::object();
     for (const SpeedGroupSummary::Candidate& c : g.candidates)
@@ -578,6 +677,7 @@ Json SpeedModelSummary::ToJson() const {
                             {"loo_max_abs", p.max_abs},
                             {"loo_relative", p.relative},
                             {"loo_mean_squared_z", p.mean_squared_z},
+                            {"model", SpeedModelKindName(p.model)},
                             {"replicate_sd", p.replicate_sd},
                             {"model_noise_sd", p.model_noise_sd}});
   }
@@ -596,7 +696,9 @@ Json SpeedModel::ToJson() const {
   Json models = Json::object();
   for (int g = 0; g < kNumSpeedGroups; ++g) {
     groups[SpeedGroupName(g)] = gps_[g].ToJson();
-    models[SpeedGroupName(g)] = Json{{"model", SpeedModelKindName(kinds_[static_cast<size_t>(g)])},
+    std::vector<std::string> kinds;
+    for (SpeedModelKind k : kinds_[static_cast<size_t>(g)]) kinds.push_back(SpeedModelKindName(k));
+    models[SpeedGroupName(g)] = Json{{"models", kinds},
                                      {"constant_noise_variance", constant_[static_cast<size_t>(g)].noise_variance()},
                                      {"linear_noise_variance", linear_[static_cast<size_t>(g)].noise_variance()}};
   }
@@ -659,7 +761,14 @@ SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
       m.options_.gp(g) = gp.options();
       const std::string at = where + ".models." + name;
       const Json& mj = JsonField(JsonField(j, "models", where), name, where + ".models");
-      m.kinds_.push_back(SpeedModelKindFromName(JsonString(mj, "model", at), at + ".model"));
+      const Json& kinds = JsonField(mj, "models", at);
+      Require(kinds.is_array() && kinds.size() == static_cast<size_t>(gp.num_outputs()),
+              at + ".models must list one model per parameter of the group (" + std::to_string(gp.num_outputs()) + ")");
+      m.kinds_.emplace_back();
+      for (size_t d = 0; d < kinds.size(); ++d) {
+        Require(kinds[d].is_string(), at + ".models[" + std::to_string(d) + "] must be a model name");
+        m.kinds_.back().push_back(SpeedModelKindFromName(kinds[d].get<std::string>(), at + ".models[" + std::to_string(d) + "]"));
+      }
       m.constant_.push_back(PolynomialSpeedModel::WithNoise(
           gp, 0, JsonNumbers(mj, "constant_noise_variance", at, static_cast<size_t>(gp.num_outputs()))));
       m.linear_.push_back(PolynomialSpeedModel::WithNoise(

@@ -33,19 +33,29 @@
 // speed than the rest of its group (the fit summary's leave-one-speed-out error flags it), give it
 // its own group rather than fitting every parameter alone.
 //
-// Replicates and the model of each group.  Several policies learned at one speed (different seeds)
-// are replicates: their scatter is the learning noise, measured from data (the GP fits all of them,
-// which identifies its noise variance; the report also gives each parameter's pooled within-speed
-// sd).  Each group is then predicted by one of three models, chosen on leave-one-speed-out error
-// (each learned speed held out with its replicates, predicted from the other speeds):
+// Replicates.  Several policies learned at one speed (different seeds) are replicates: their
+// scatter is the learning noise, measured from data.  The GP fits all of them, which identifies
+// its noise variance (over one policy per speed the likelihood is nearly flat in it and the prior
+// decides); the report also gives each parameter's pooled within-speed sd.  With replicates a
+// group with no speed information gets a flat GP (small sf2, noise ~ the spread): its mean, with
+// the spread of the learned values as its sd.
+//
+// Constant, linear or GP (SpeedModelOptions::model).  Every fit also scores two simple
+// alternatives on the same data, on leave-one-speed-out error (each learned speed held out with
+// its replicates and predicted from the others):
 //   constant  the mean over every learned policy (PolynomialSpeedModel degree 0),
 //   linear    a straight line in speed (degree 1),
 //   gp        the squared-exponential GP above;
 // the score is the RMS over the group's outputs of (leave-one-speed-out RMSE / the output's spread
-// over the learned policies): 1 is no better than predicting the mean.  The simplest model within
-// SpeedModelOptions::simpler_within of the best score wins, so a group with no speed information
-// is predicted by its mean, with the spread of the learned values as its sd.  The report gives every
-// candidate's score, calibration and log marginal likelihood, and why the winner won.
+// over the learned policies): 1 is no better than predicting the mean.  model = auto predicts each
+// group with the simplest model within simpler_within of the best score (for the whole group when
+// it shares GP hyperparameters, kp/kd/trunk; parameter by parameter in the WCPG group, whose five
+// parameters follow the speed very differently).  The default is gp: on the shipped tables the
+// parameter-wise choice gave generalised policies of higher cost (ANYmal B 4.23-4.83 vs 3.96-3.99
+// with the GP; Solo12 fell at 0.87 m/s), because a learned policy's gains are co-adapted with its
+// WCPG, which a per-parameter error cannot see (README, "A speed model that says what it knows").
+// The report gives every candidate's score, calibration and log marginal likelihood, what auto
+// would choose, and why the model in use was used.
 //
 // Which sd.  SpeedPrediction::sd (and the gait table's "sd") is the sd of a *newly learned policy*
 // at that speed: the uncertainty of the model's mean plus the learning noise.  That is what a
@@ -54,7 +64,7 @@
 // (error / predicted sd), ~1 when the sd is honest (too small an sd gives >> 1).  sd_mean is the sd
 // of the model's mean alone (latent function, no learning noise).
 //
-// Predictions are the chosen model's means, then clamped to what the controller accepts (SpeedModelOptions:
+// Predictions are the model's means, then clamped to what the controller accepts (SpeedModelOptions:
 // d within [min_duty, max_duty], H >= min_step_height, f >= min_frequency, gains >= 0); every
 // clamped parameter is named in SpeedPrediction::clamped and in the gait table.  Sds are of the
 // unclamped mean.  Outside the
@@ -145,7 +155,7 @@ struct SpeedModelOptions {
   double max_duty{0.95};
   double min_step_height{0.005};
   double min_frequency{0.1};
-  std::string model{"auto"};
+  std::string model{"gp"};
   double simpler_within{0.05};
 
   /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
@@ -167,7 +177,8 @@ struct SpeedModelOptions {
     v("max_duty", max_duty, "upper clamp of predicted duty factors");
     v("min_step_height", min_step_height, "m, lower clamp of predicted step heights (H must be > 0)");
     v("min_frequency", min_frequency, "Hz, lower clamp of predicted stride frequencies (f must be > 0)");
-    v("model", model, "model of every group: auto (chosen per group on leave-one-speed-out error), constant, linear or gp");
+    v("model", model,
+      "model of every group: gp (default), constant, linear, or auto (chosen per group on leave-one-speed-out error)");
     v("simpler_within", simpler_within,
       "auto: the simplest model whose leave-one-speed-out score is within this fraction of the best wins");
   }
@@ -190,6 +201,7 @@ struct SpeedParameterLoo {
   double replicate_sd{0.0};
   /// The chosen model's noise sd (parameter units): what it takes the learning noise to be.
   double model_noise_sd{0.0};
+  SpeedModelKind model{SpeedModelKind::kGp};  ///< the model that predicts it
 };
 
 /// How one group was fitted.
@@ -206,8 +218,13 @@ struct SpeedGroupSummary {
     double log_marginal_likelihood{0.0};
   };
   std::vector<Output> per_output;
-  /// The model used for the group's predictions, and every candidate's figures.
+  /// The model used for the group's predictions (of its first parameter when per_output_models),
+  /// each parameter's, and every candidate's figures (each candidate for the whole group).
   SpeedModelKind model{SpeedModelKind::kGp};
+  std::vector<SpeedModelKind> output_models;
+  bool per_output_models{false};  ///< chosen parameter by parameter (a group without shared hyperparameters)
+  double loso_score{0.0};         ///< of the chosen models
+  std::vector<SpeedModelKind> auto_models;  ///< what model = auto chooses, per parameter (whatever was set)
   struct Candidate {
     SpeedModelKind kind{SpeedModelKind::kGp};
     double loso_score{0.0};   ///< RMS over outputs of leave-one-speed-out RMSE / spread (1 = the mean's)
@@ -215,7 +232,7 @@ struct SpeedGroupSummary {
     double log_marginal_likelihood{0.0};  ///< summed over outputs, standardised units
   };
   std::vector<Candidate> candidates;  ///< constant, linear, gp
-  double calibration{0.0};            ///< of the chosen model
+  double calibration{0.0};            ///< of the chosen models
   std::string reason;                 ///< why the model was chosen
   int replicate_speeds{0};            ///< learned speeds with more than one policy
   double log_marginal_likelihood{0.0};  ///< summed over the group's outputs (standardised units)
@@ -275,8 +292,10 @@ class SpeedModel {
   /// The learned parameter values, one row per policy, ParameterNames() order.
   const std::vector<std::vector<double>>& training_values() const { return values_; }
   const GaussianProcess& group(int g) const { return gps_[g]; }
-  /// The model that predicts group g.
-  SpeedModelKind group_model(int g) const { return kinds_.at(static_cast<size_t>(g)); }
+  /// The model that predicts group g (throws Error if its parameters have different models).
+  SpeedModelKind group_model(int g) const;
+  /// The model that predicts parameter k (ParameterNames() order).
+  SpeedModelKind parameter_model(int parameter) const;
   /// Group of each parameter (ParameterNames() order).
   SpeedGroup GroupOf(int parameter) const;
   const SpeedModelOptions& options() const { return options_; }
@@ -306,10 +325,13 @@ class SpeedModel {
   std::vector<std::vector<double>> values_;
   std::vector<GaussianProcess> gps_;        // kNumSpeedGroups
   std::vector<PolynomialSpeedModel> constant_, linear_;  // kNumSpeedGroups each
-  std::vector<SpeedModelKind> kinds_;       // kNumSpeedGroups: the model each group is predicted by
+  std::vector<std::vector<SpeedModelKind>> kinds_;  // [group][output]: the model each parameter is predicted by
+  GpPrediction PredictKind(int g, SpeedModelKind kind, double speed, bool include_noise) const;
   GpPrediction PredictGroup(int g, double speed, bool include_noise) const;
+  GpLooResult LeaveOneOutChosen(int g) const;
   GpLooResult LeaveOneOutGroup(int g, SpeedModelKind kind) const;
   void ChooseModels();
+  std::vector<SpeedModelKind> AutoModels(int g) const;
   std::vector<int> group_begin_;            // first parameter of each group, kNumSpeedGroups + 1
   int n_bases_{8};
   double intersection_{0.3};

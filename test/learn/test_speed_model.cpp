@@ -75,9 +75,11 @@ std::vector<LearnedPolicy> SyntheticSet(const std::vector<double>& speeds) {
   return set;
 }
 
-// Options for the noise-free limit: a noise variance pinned near 1e-10 (standardised units).
+// Options for the noise-free limit of the GP: every group a GP, its noise variance pinned near
+// 1e-10 (standardised units).
 SpeedModelOptions NoiseFreeOptions() {
   SpeedModelOptions o;
+  o.model = "gp";
   for (int g = 0; g < kNumSpeedGroups; ++g) {
     o.gp(g).noise_variance_floor = 1e-12;
     o.gp(g).prior_noise_variance = 1e-10;
@@ -272,13 +274,14 @@ TEST(SpeedModel, SummaryReportsEachGroupAndTheLeaveOneSpeedOutErrorOfEveryParame
     EXPECT_GT(s.groups[g].hyperparameters.length_scale, 0.0);
     // The figures are the chosen model's, held out speed by speed (the GP re-centred on the other
     // speeds' mean, as the constant and linear models estimate theirs).
-    const SpeedModelKind kind = model.group_model(g);
-    const GpLooResult loo = kind == SpeedModelKind::kGp
-                                ? model.group(g).LeaveOneOut(true)
-                                : PolynomialSpeedModel::Fit(model.group(g), kind == SpeedModelKind::kLinear ? 1 : 0).LeaveOneOut();
+    const GpLooResult loo_of[3] = {PolynomialSpeedModel::Fit(model.group(g), 0).LeaveOneOut(),
+                                   PolynomialSpeedModel::Fit(model.group(g), 1).LeaveOneOut(),
+                                   model.group(g).LeaveOneOut(true)};
     EXPECT_EQ(s.groups[g].candidates.size(), 3u);
-    EXPECT_EQ(s.groups[g].model, kind);
     for (int d = 0; d < model.group(g).num_outputs(); ++d) {
+      int k = 0;
+      while (model.ParameterNames()[k] != model.group(g).output_names()[d]) ++k;
+      const GpLooResult& loo = loo_of[static_cast<int>(model.parameter_model(k))];
       const SpeedParameterLoo* p = nullptr;
       for (const auto& q : s.parameters) {
         if (q.name == model.group(g).output_names()[d]) p = &q;
@@ -326,7 +329,8 @@ TEST(SpeedModel, SavedAndLoadedModelPredictsIdentically) {
     EXPECT_EQ(a.clamped, b.clamped) << v;
   }
   EXPECT_EQ(loaded.Summary().ToJson(), model.Summary().ToJson());
-  for (int g = 0; g < kNumSpeedGroups; ++g) EXPECT_EQ(loaded.group_model(g), model.group_model(g));
+  for (int k = 0; k < static_cast<int>(model.ParameterNames().size()); ++k)
+    EXPECT_EQ(loaded.parameter_model(k), model.parameter_model(k));
   Json old = model.ToJson();
   old["version"] = 1;  // GP-only models whose sd left the learning noise out: refused by name
   ExpectErrorNaming([&] { SpeedModel::FromJson(old, "old.json"); }, {"old.json", "version 1"}, true);
@@ -521,11 +525,19 @@ std::vector<LearnedPolicy> NoisySet(const std::vector<double>& speeds, int repli
   return set;
 }
 
-TEST(SpeedModel, AGroupWithNoSpeedInformationGetsTheConstantModelWithTheLearningNoiseAsItsSd) {
-  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 11));
+SpeedModelOptions AutoOptions() {
+  SpeedModelOptions o;
+  o.model = "auto";
+  return o;
+}
+
+TEST(SpeedModel, AutoGivesAGroupWithNoSpeedInformationTheConstantModelWithTheLearningNoiseAsItsSd) {
+  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 11), AutoOptions());
+  EXPECT_TRUE(model.Summary().groups[kGroupWcpg].per_output_models);
   EXPECT_EQ(model.group_model(kGroupKp), SpeedModelKind::kConstant);
   EXPECT_EQ(model.group_model(kGroupKd), SpeedModelKind::kConstant);
-  EXPECT_NE(model.group_model(kGroupWcpg), SpeedModelKind::kConstant);  // V, f, d follow the speed
+  EXPECT_NE(model.parameter_model(4), SpeedModelKind::kConstant);  // V follows the speed
+  EXPECT_NE(model.parameter_model(3), SpeedModelKind::kConstant);  // f too
   const SpeedModelSummary s = model.Summary();
   // The weights' true sd is 10% of the RCF weight.  The replicates' pooled sd (14 degrees of
   // freedom per weight), the model's noise sd and the predicted sd of a new policy (the mean of 21
@@ -562,25 +574,46 @@ TEST(SpeedModel, AGroupWithNoSpeedInformationGetsTheConstantModelWithTheLearning
 TEST(SpeedModel, SdOfANewPolicyCoversPoliciesLearnedAtUnseenSpeeds) {
   // Independent check of the sd: draw new noisy policies at speeds between and beside the learned
   // ones from the same process, and compare their distance from the prediction with the sd.
-  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 12));
-  const std::vector<LearnedPolicy> fresh = NoisySet({0.4, 0.9, 1.1, 1.6}, 5, 99);
-  double z2[kNumSpeedGroups] = {0, 0, 0, 0};
-  int count[kNumSpeedGroups] = {0, 0, 0, 0};
-  for (const LearnedPolicy& lp : fresh) {
-    const SpeedPrediction p = model.PredictDetail(lp.speed);
-    const std::vector<double> truth = Values(lp.policy);
-    for (size_t k = 0; k < truth.size(); ++k) {
-      if (p.sd[k] == 0.0) continue;  // kd_pitch: constant in the synthetic schedules
-      const int g = model.GroupOf(static_cast<int>(k));
-      z2[g] += std::pow((truth[k] - p.raw_mean[k]) / p.sd[k], 2);
-      ++count[g];
+  for (const char* kind : {"gp", "auto"}) {
+    SpeedModelOptions o;
+    o.model = kind;
+    const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 12), o);
+    const std::vector<LearnedPolicy> fresh = NoisySet({0.4, 0.9, 1.1, 1.6}, 5, 99);
+    double z2[kNumSpeedGroups] = {0, 0, 0, 0};
+    int count[kNumSpeedGroups] = {0, 0, 0, 0};
+    for (const LearnedPolicy& lp : fresh) {
+      const SpeedPrediction p = model.PredictDetail(lp.speed);
+      const std::vector<double> truth = Values(lp.policy);
+      for (size_t k = 0; k < truth.size(); ++k) {
+        if (p.sd[k] == 0.0) continue;  // kd_pitch: constant in the synthetic schedules
+        const int g = model.GroupOf(static_cast<int>(k));
+        z2[g] += std::pow((truth[k] - p.raw_mean[k]) / p.sd[k], 2);
+        ++count[g];
+      }
+    }
+    for (int g = 0; g < kNumSpeedGroups; ++g) {
+      const double rms = std::sqrt(z2[g] / count[g]);
+      EXPECT_GT(rms, 0.5) << SpeedGroupName(g) << " " << kind;
+      EXPECT_LT(rms, 2.0) << SpeedGroupName(g) << " " << kind;
     }
   }
-  for (int g = 0; g < kNumSpeedGroups; ++g) {
-    const double rms = std::sqrt(z2[g] / count[g]);
-    EXPECT_GT(rms, 0.5) << SpeedGroupName(g);
-    EXPECT_LT(rms, 2.0) << SpeedGroupName(g);
-  }
+}
+
+TEST(SpeedModel, WithReplicatesTheGpOfAGroupWithNoSpeedInformationIsFlatWithTheLearningNoiseAsItsSd) {
+  // The default GP on the noisy set: the joint-gain weights carry no speed information, and the
+  // replicates tell the GP so: its noise takes most of the standardised variance, and its
+  // prediction of a new policy's sd is the weights' true sd (10%), as the constant model's.
+  const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 3, 11));
+  EXPECT_EQ(model.group_model(kGroupKp), SpeedModelKind::kGp);
+  EXPECT_GT(model.group(kGroupKp).hyperparameters(0).noise_variance, 0.7);
+  const std::vector<double> truth = GainPolicy::RcfDefaults(0.4, 8).Flatten();
+  const SpeedPrediction p = model.PredictDetail(0.9);
+  double r2 = 0.0;
+  for (int k = 5; k < 5 + 48; ++k) r2 += std::pow(p.sd[k] / (0.1 * truth[k - 5]), 2);
+  EXPECT_NEAR(r2 / 48, 1.0, 0.2);
+  const SpeedModelSummary s = model.Summary();
+  EXPECT_EQ(s.groups[kGroupKp].auto_models[0], SpeedModelKind::kConstant);  // and auto would say so
+  EXPECT_NE(s.groups[kGroupKp].reason.find("auto would choose constant"), std::string::npos) << s.groups[kGroupKp].reason;
 }
 
 TEST(SpeedModel, TheModelOptionForcesOneModelOnEveryGroup) {
@@ -589,6 +622,7 @@ TEST(SpeedModel, TheModelOptionForcesOneModelOnEveryGroup) {
     o.model = kind;
     const SpeedModel model = SpeedModel::Fit(NoisySet(TrainingSpeeds(), 2, 13), o);
     for (int g = 0; g < kNumSpeedGroups; ++g) EXPECT_STREQ(SpeedModelKindName(model.group_model(g)), kind);
+    EXPECT_FALSE(model.Summary().groups[kGroupWcpg].per_output_models);
   }
 }
 
