@@ -16,19 +16,24 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// "[i/n] V m/s: " -- the head of every log line about one speed.
-std::string SpeedHead(size_t i, size_t n, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "[%zu/%zu] %.2f m/s: ", i + 1, n, v);
+// "[i/n] V m/s: " (", seed S" for replicates) -- the head of every log line about one run.
+std::string SpeedHead(size_t i, size_t n, double v, int seed, bool replicated) {
+  char buf[80];
+  if (replicated) {
+    std::snprintf(buf, sizeof buf, "[%zu/%zu] %.2f m/s, seed %d: ", i + 1, n, v, seed);
+  } else {
+    std::snprintf(buf, sizeof buf, "[%zu/%zu] %.2f m/s: ", i + 1, n, v);
+  }
   return buf;
 }
 
 // Learns (or resumes) one speed into `dir`; the record and the learned policy from memory.
 TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const PlantParams& plant,
-                            const TrotParams& trot, const TableJobOptions& o, double v, const std::string& dir,
-                            bool resume, LearnedPolicy* learned) {
+                            const TrotParams& trot, const TableJobOptions& o, double v, int seed,
+                            const std::string& dir, bool resume, LearnedPolicy* learned) {
   LearnOptions lo = o.learn;
   lo.speed = v;
+  lo.seed = seed;
   const Legs legs(*model);
   // The one call of the learner (constructor, Run, outputs).
   const TrotLearner learner(model, plant, trot, DefaultTrotPolicy(*model, legs, v), lo);
@@ -37,6 +42,7 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
 
   TableSpeedRecord rec;
   rec.speed = v;
+  rec.seed = seed;
   rec.dir = dir;
   rec.learned_now = true;
   rec.wall_time = r.curve.back().wall_time;
@@ -52,11 +58,12 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
 
 // A speed finished in an earlier session: its record from the learn.json that session wrote, its
 // policy from policy.json.
-TableSpeedRecord KeepSpeed(double v, const std::string& dir, LearnedPolicy* learned) {
+TableSpeedRecord KeepSpeed(double v, int seed, const std::string& dir, LearnedPolicy* learned) {
   const std::string path = dir + "/learn.json";
   const Json lj = ReadJsonFile(path);
   TableSpeedRecord rec;
   rec.speed = v;
+  rec.seed = seed;
   rec.dir = dir;
   rec.wall_time = JsonNumber(lj, "wall_time", path);
   rec.cost_reduction = JsonNumber(lj, "cost_reduction", path);
@@ -84,6 +91,8 @@ bool TableJobOptions::IsValid(std::string* why) const {
   }
   if (out_dir.empty()) return Fail(why, "out_dir must name a folder");
   if (threads < 0 || threads > 1024) return Fail(why, "threads must be in [0, 1024]");
+  if (replicates < 1 || replicates > 100) return Fail(why, "replicates must be in [1, 100]");
+  if (static_cast<long long>(learn.seed) + replicates - 1 > 2147483647LL) return Fail(why, "replicates: learn.seed + replicates overflows");
   std::string sub;
   LearnOptions first = learn;  // learn.speed is set per speed
   first.speed = speeds.front();
@@ -96,6 +105,7 @@ Json TableJobSummary::ToJson() const {
   Json log = Json::array();
   for (const TableSpeedRecord& r : speeds) {
     Json entry{{"speed", r.speed},
+               {"seed", r.seed},
                {"dir", r.dir},
                {"wall_time", r.wall_time},
                {"cost_reduction", r.cost_reduction},
@@ -125,41 +135,46 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
   const auto t0 = Clock::now();
   TableJobSummary s;
   s.robot = model->name;
-  std::vector<LearnedPolicy> policies(o.speeds.size());
+  const size_t n = o.speeds.size() * static_cast<size_t>(o.replicates);
+  const bool replicated = o.replicates > 1;
+  std::vector<LearnedPolicy> policies(n);
   int learned_now = 0;
   double learned_time = 0;
-  const size_t n = o.speeds.size();
   for (size_t i = 0; i < n; ++i) {
-    const double v = o.speeds[i];
-    const std::string dir = SpeedDir(pol_dir, v);
+    const double v = o.speeds[i / static_cast<size_t>(o.replicates)];
+    const int r = static_cast<int>(i % static_cast<size_t>(o.replicates));
+    const int seed = o.learn.seed + r;
+    const std::string dir = SpeedDir(pol_dir, v) + (r == 0 ? "" : "_seed" + std::to_string(seed));
+    const std::string head = SpeedHead(i, n, v, seed, replicated);
     const bool finished = FileExists(dir + "/learn.json") && FileExists(dir + "/policy.json");
     const bool started = FileExists(dir + "/checkpoint.json");
     if (finished || started)
       Require(o.resume, dir + " holds earlier work: pass --resume to continue the table, or choose another --out");
     if (finished) {
-      log(SpeedHead(i, n, v) + "done earlier, kept");
-      s.speeds.push_back(KeepSpeed(v, dir, &policies[i]));
+      log(head + "done earlier, kept");
+      s.speeds.push_back(KeepSpeed(v, seed, dir, &policies[i]));
     } else {
       std::string eta;
       if (learned_now > 0) {
         char buf[64];
-        std::snprintf(buf, sizeof buf, ", table ETA %.0f min", learned_time / learned_now * static_cast<int>(n - i) / 60);
+        std::snprintf(buf, sizeof buf, ", table ETA %.0f min", learned_time / learned_now * static_cast<double>(n - i) / 60);
         eta = buf;
       }
-      log(SpeedHead(i, n, v) + "learning" + eta);
+      log(head + "learning" + eta);
       const auto s0 = Clock::now();
-      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, dir, started, &policies[i]));
+      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, seed, dir, started, &policies[i]));
       learned_time += SecondsSince(s0);
       ++learned_now;
     }
-    const TableSpeedRecord& r = s.speeds.back();
+    const TableSpeedRecord& rec = s.speeds.back();
     char buf[96];
-    std::snprintf(buf, sizeof buf, "cost %.3f -> %.3f (%.0f s)", r.initial_cost, r.final_cost, r.wall_time);
-    log(SpeedHead(i, n, v) + buf);
+    std::snprintf(buf, sizeof buf, "cost %.3f -> %.3f (%.0f s)", rec.initial_cost, rec.final_cost, rec.wall_time);
+    log(head + buf);
   }
 
   // 2. The speed model, the table and its plots.
-  log("fitting the speed model over " + std::to_string(n) + " speeds");
+  log("fitting the speed model over " + std::to_string(o.speeds.size()) + " speeds" +
+      (replicated ? " x " + std::to_string(o.replicates) + " replicates" : ""));
   const SpeedModel sm = SpeedModel::Fit(policies, o.fit);
   sm.Save(o.out_dir + "/model.json");
   WriteGaitTable(sm, o.out_dir + "/gait_table.json", o.out_dir + "/gait_table.csv");

@@ -3,6 +3,9 @@
 //
 // Files, under TableJobOptions::out_dir:
 //   policies/speed_V.VV/   one learning run per speed (gaitlab learn's files, learn/trot_learner.h)
+//   policies/speed_V.VV_seedS/  with replicates > 1: the further runs at that speed, seeds
+//                          learn.seed + 1, ...; the speed model takes their scatter as the
+//                          learning noise (learn/speed_model.h)
 //   model.json             the speed model (learn/speed_model.h)
 //   gait_table.json, .csv  the model on its grid (learn/gait_table.h)
 //   plots/                 the gait table's data files and PNGs (PlotGaitTable)
@@ -30,6 +33,7 @@ struct TableJobOptions {
   std::string out_dir;         ///< the job's folder (created)
   bool resume = false;         ///< continue earlier work in out_dir; without it, earlier work is an error
   int threads = 0;             ///< rollout threads (0 = one per core)
+  int replicates = 1;          ///< learning runs per speed (seeds learn.seed, learn.seed + 1, ...), 1..100
   bool progress = true;        ///< the learner's progress bar on stderr
   LearnOptions learn;          ///< per-speed learning; learn.speed is set per speed
   SpeedModelOptions fit;       ///< the speed model and its grid
@@ -43,6 +47,7 @@ struct TableJobOptions {
 /// One learned speed of the table.
 struct TableSpeedRecord {
   double speed = 0;           ///< m/s
+  int seed = 1;               ///< learn.seed of the run
   std::string dir;            ///< its learning folder
   bool learned_now = false;   ///< learned (or resumed) in this call; false: finished earlier, kept
   double wall_time = 0;       ///< s of learning, all sessions
@@ -53,7 +58,7 @@ struct TableSpeedRecord {
 /// What the table job did.
 struct TableJobSummary {
   std::string robot;                      ///< the robot's name
-  std::vector<TableSpeedRecord> speeds;   ///< one per option speed, in order
+  std::vector<TableSpeedRecord> speeds;   ///< one per run: speed by speed, replicates together
   SpeedModelSummary fit;                  ///< the speed model's fit
   std::string plots;                      ///< PlotGaitTable's status ("ok", "gnuplot not found", ...)
   double learning_wall_time = 0;          ///< s, summed over the speeds and all sessions

@@ -170,15 +170,18 @@ def main():
                                                      "sequential": "WCPG, then gains (gain_start)"}[g]
             print("| %.2f | %s | %s | %d |" % (v, label, " | ".join(cells), row["falls"]))
     # What the gains add: total(wcpg) - total(both), per seed, and its mean +- sd.
+    # Paired per seed: the gains-only run starts from that seed's WCPG-only policy.
     print()
-    print("| speed m/s | total(WCPG only) − total(WCPG + gains), per seed | mean ± sd |")
-    print("|---|---|---|")
+    print("| speed m/s | what the gains add | total(WCPG only) − total(that), per seed | mean ± sd |")
+    print("|---|---|---|---|")
     gain_effect = []
-    for v in (speeds if "wcpg" in GROUPINGS and "both" in GROUPINGS else []):
-        d = [scores[("wcpg", s)][v]["total"] - scores[("both", s)][v]["total"] for s in seeds]
-        m, sd = mean_sd(d)
-        gain_effect.append({"speed": v, "values": d, "mean": m, "sd": sd})
-        print("| %.2f | %s | %.3f ± %.3f |" % (v, ", ".join("%.3f" % x for x in d), m, sd))
+    for other, label in (("gains", "gains learned on the WCPG-only policy"), ("both", "WCPG + gains (default run)"),
+                         ("sequential", "WCPG, then gains (gain_start)")):
+        for v in (speeds if "wcpg" in GROUPINGS and other in GROUPINGS else []):
+            d = [scores[("wcpg", s)][v]["total"] - scores[(other, s)][v]["total"] for s in seeds]
+            m, sd = mean_sd(d)
+            gain_effect.append({"speed": v, "versus": other, "values": d, "mean": m, "sd": sd})
+            print("| %.2f | %s | %s | %.3f ± %.3f |" % (v, label, ", ".join("%.3f" % x for x in d), m, sd))
     # Learned mean stiffness (learn.json's mean_stiffness) per grouping.
     stiff = {}
     for v in speeds:
@@ -186,10 +189,35 @@ def main():
             for s in seeds:
                 lj = json.load(open(os.path.join(a.out, "runs", speed_dir(v), "%s_seed%d" % (g, s), "learn.json")))
                 stiff.setdefault((v, g), []).append(lj.get("mean_stiffness"))
+    # Is the learned stance softer than the RCF's (the seed's Fig. 5)?  Phase-averaged stance and
+    # swing stiffness of each joint: the RCF's (update 0 of the run; the gains start there in every
+    # grouping) and the learned one, mean +- sd over the seeds, with the change in %.
+    print()
+    print("| speed m/s | learned | joint | stance: RCF → learned (Nm/rad) | change | swing: RCF → learned | change |")
+    print("|---|---|---|---|---|---|---|")
+    stiffness_rows = []
+    for v in speeds:
+        for g in [g for g in GROUPINGS if g != "wcpg"]:
+            runs = stiff[(v, g)]
+            last = str(max(int(k) for k in runs[0]))
+            for joint in ("HAA", "HFE", "KFE"):
+                row = {"speed": v, "grouping": g, "joint": joint}
+                cells = []
+                for phase in ("stance", "swing"):
+                    rcf = statistics.mean(r["0"][joint][phase] for r in runs)
+                    learned = [r[last][joint][phase] for r in runs]
+                    m, sd = mean_sd(learned)
+                    change = [100 * (x / r["0"][joint][phase] - 1) for x, r in zip(learned, runs)]
+                    cm, csd = mean_sd(change)
+                    row[phase] = {"rcf": rcf, "learned_mean": m, "learned_sd": sd, "change_pct": change}
+                    cells += ["%.1f → %.1f ± %.1f" % (rcf, m, sd), "%+.1f ± %.1f%%" % (cm, csd)]
+                stiffness_rows.append(row)
+                print("| %.2f | %s | %s | %s |" % (v, g, joint, " | ".join(cells)))
     with open(os.path.join(a.out, "study.json"), "w") as fh:
         json.dump({"robot": a.robot, "speeds": speeds, "seeds": seeds, "updates": a.updates,
                    "wcpg_updates": a.wcpg_updates, "duration": a.duration, "rows": table, "gain_effect": gain_effect,
-                   "mean_stiffness": [{"speed": v, "grouping": g, "per_seed": x} for (v, g), x in stiff.items()]},
+                   "mean_stiffness": [{"speed": v, "grouping": g, "per_seed": x} for (v, g), x in stiff.items()],
+                   "stiffness": stiffness_rows},
                   fh, indent=1)
     plot(a, speeds, table)
 

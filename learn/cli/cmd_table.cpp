@@ -16,7 +16,7 @@ void RegisterTable(CLI::App& root) {
   struct Args : RobotArgs {
     std::string speeds, out = "gait_table_out", groups = LearnOptions().groups;
     bool resume = false, quiet = false;
-    int threads = 0;
+    int threads = 0, replicates = 1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand(
@@ -30,11 +30,16 @@ void RegisterTable(CLI::App& root) {
                   "initial policy")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
+  cmd->add_option("--replicates", args->replicates,
+                  "learning runs per speed, seeds learn.seed, learn.seed + 1, ...: their scatter is the speed model's "
+                  "learning noise")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   cmd->add_flag("--resume", args->resume, "continue a table run in --out (finished speeds are kept)");
   cmd->add_flag("--quiet", args->quiet, "no progress bars");
   cmd->footer("Parameter groups for --config/--set: learn (per-speed learning; learn.speed is ignored), "
               "speed_model, gp_wcpg, gp_kp, gp_kd, gp_trunk, trot, contact, ground, limits, sim.  Writes "
-              "OUT/policies/speed_V/ (one gaitlab learn output per speed), OUT/model.json, "
+              "OUT/policies/speed_V/ (one gaitlab learn output per speed; speed_V_seedS for --replicates), OUT/model.json, "
               "OUT/gait_table.json, OUT/gait_table.csv, OUT/plots/*.png and OUT/table.json.");
   cmd->callback([args] {
     TableJobOptions job;
@@ -42,6 +47,7 @@ void RegisterTable(CLI::App& root) {
     job.resume = args->resume;
     job.learn.groups = args->groups;
     job.threads = args->threads;
+    job.replicates = args->replicates;
     job.progress = !args->quiet;
     job.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     auto model = args->LoadModel();

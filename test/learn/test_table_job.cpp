@@ -158,6 +158,42 @@ TEST_F(TableJob, ResumeKeepsFinishedSpeedsAndLearnsTheRestAsBefore) {
   EXPECT_EQ(ReadFile(out_ + "/gait_table.csv"), table);
 }
 
+TEST(TableJobReplicates, EachSpeedIsLearnedWithEverySeedAndTheModelSeesTheReplicates) {
+  const std::string out = ::testing::TempDir() + "/gaitlab_table_replicates_" + std::to_string(::getpid());
+  fs::remove_all(out);
+  std::vector<std::string> log;
+  TableJobOptions o = TinyJob(out, &log);
+  o.replicates = 2;
+  o.learn.seed = 5;
+  const TableJobSummary s = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
+  ASSERT_EQ(s.speeds.size(), 4u);
+  const double speeds[4] = {0.5, 0.5, 1.0, 1.0};
+  const int seeds[4] = {5, 6, 5, 6};
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(s.speeds[i].speed, speeds[i]);
+    EXPECT_EQ(s.speeds[i].seed, seeds[i]);
+    // Each run's own learn.json says which seed it was learned with.
+    const Json lj = ReadJsonFile(s.speeds[i].dir + "/learn.json");
+    EXPECT_EQ(lj.at("options").at("seed").get<int>(), seeds[i]) << s.speeds[i].dir;
+  }
+  EXPECT_EQ(s.speeds[1].dir, SpeedDir(out + "/policies", 0.5) + "_seed6");
+  // Different seeds, different policies: the scatter the model takes as the learning noise.
+  const std::vector<LearnedPolicy> policies = LoadLearnedPolicies(out + "/policies");
+  ASSERT_EQ(policies.size(), 4u);
+  EXPECT_NE(policies[0].policy.wcpg.H, policies[1].policy.wcpg.H);
+  const SpeedModel model = SpeedModel::Load(out + "/model.json");
+  EXPECT_EQ(model.speeds(), (std::vector<double>{0.5, 0.5, 1.0, 1.0}));
+  EXPECT_EQ(model.Summary().groups[kGroupWcpg].replicate_speeds, 2);
+  EXPECT_GT(model.Summary().parameters[0].replicate_sd, 0.0);
+  // Resuming the finished job keeps all four runs.
+  o.resume = true;
+  log.clear();
+  const TableJobSummary again = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
+  EXPECT_EQ(std::count_if(log.begin(), log.end(), [](const std::string& l) { return l.find("done earlier, kept") != std::string::npos; }), 4);
+  EXPECT_EQ(again.speeds[3].final_cost, s.speeds[3].final_cost);
+  fs::remove_all(out);
+}
+
 TEST(TableJobOptions, NamesWhatIsWrong) {
   std::vector<std::string> log;
   TableJobOptions o = TinyJob("out", &log);
@@ -176,6 +212,9 @@ TEST(TableJobOptions, NamesWhatIsWrong) {
   test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"grid_step"}, true);
   o = TinyJob("", &log);
   test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"out_dir"}, true);
+  o = TinyJob("out", &log);
+  o.replicates = 0;
+  test_util::ExpectErrorNaming([&] { RequireValid(o); }, {"replicates"}, true);
 }
 
 }  // namespace
