@@ -508,7 +508,7 @@ SpeedModelSummary SpeedModel::Summary() const {
       gs.candidates.push_back(c);
     }
     {
-      char why[256];
+      char why[512];
       const auto& c = gs.candidates;
       if (options_.model != "auto") {
         std::string would;
@@ -520,8 +520,8 @@ SpeedModelSummary SpeedModel::Summary() const {
           }
           would += (d ? ", " : "") + gp.output_names()[d] + " " + k;
         }
-        std::snprintf(why, sizeof why, "set by the model option (auto would choose %s; scores: constant %.3g, linear %.3g, gp %.3g)",
-                      would.c_str(), gs.candidates[0].loso_score, gs.candidates[1].loso_score, gs.candidates[2].loso_score);
+        std::snprintf(why, sizeof why, "speed_model.model = %s (auto would choose %s; scores: constant %.3g, linear %.3g, gp %.3g)",
+                      options_.model.c_str(), would.c_str(), gs.candidates[0].loso_score, gs.candidates[1].loso_score, gs.candidates[2].loso_score);
       } else if (gs.per_output_models) {
         std::snprintf(why, sizeof why, "each parameter (own GP hyperparameters) the simplest within %.0f%% of its best leave-one-speed-out RMSE",
                       100 * options_.simpler_within);
