@@ -384,34 +384,32 @@ void SpeedModel::ChooseModels() {
 }
 
 std::vector<SpeedModelKind> SpeedModel::AutoModels(int g) const {
-  {
-    const GaussianProcess& gp = gps_[static_cast<size_t>(g)];
-    const size_t D = static_cast<size_t>(gp.num_outputs());
-    // The simplest model within simpler_within of the best score (constant before linear before
-    // gp): over the whole group when it shares its GP hyperparameters, else output by output.
-    auto simplest = [this](const double* score) {
-      const double best = *std::min_element(score, score + kNumSpeedModelKinds);
-      for (int k = 0; k < kNumSpeedModelKinds; ++k) {
-        if (score[k] <= best * (1.0 + options_.simpler_within)) return static_cast<SpeedModelKind>(k);
-      }
-      return SpeedModelKind::kGp;
-    };
-    GpLooResult loo[kNumSpeedModelKinds];
-    double score[kNumSpeedModelKinds], calibration = 0.0;
+  const GaussianProcess& gp = gps_[static_cast<size_t>(g)];
+  const size_t D = static_cast<size_t>(gp.num_outputs());
+  // The simplest model within simpler_within of the best score (constant before linear before
+  // gp): over the whole group when it shares its GP hyperparameters, else output by output.
+  auto simplest = [this](const double* score) {
+    const double best = *std::min_element(score, score + kNumSpeedModelKinds);
     for (int k = 0; k < kNumSpeedModelKinds; ++k) {
-      loo[k] = LeaveOneOutGroup(g, static_cast<SpeedModelKind>(k));
-      ScoreLoo(gp, loo[k], &score[k], &calibration);
+      if (score[k] <= best * (1.0 + options_.simpler_within)) return static_cast<SpeedModelKind>(k);
     }
-    if (gp.options().shared_hyperparameters) return std::vector<SpeedModelKind>(D, simplest(score));
-    std::vector<SpeedModelKind> kinds(D, SpeedModelKind::kGp);
-    for (size_t d = 0; d < D; ++d) {
-      if (gp.constant_output(static_cast<int>(d))) continue;
-      double own[kNumSpeedModelKinds];
-      for (int k = 0; k < kNumSpeedModelKinds; ++k) own[k] = loo[k].rmse[static_cast<Eigen::Index>(d)];
-      kinds[d] = simplest(own);
-    }
-    return kinds;
+    return SpeedModelKind::kGp;
+  };
+  GpLooResult loo[kNumSpeedModelKinds];
+  double score[kNumSpeedModelKinds], calibration = 0.0;
+  for (int k = 0; k < kNumSpeedModelKinds; ++k) {
+    loo[k] = LeaveOneOutGroup(g, static_cast<SpeedModelKind>(k));
+    ScoreLoo(gp, loo[k], &score[k], &calibration);
   }
+  if (gp.options().shared_hyperparameters) return std::vector<SpeedModelKind>(D, simplest(score));
+  std::vector<SpeedModelKind> kinds(D, SpeedModelKind::kGp);
+  for (size_t d = 0; d < D; ++d) {
+    if (gp.constant_output(static_cast<int>(d))) continue;
+    double own[kNumSpeedModelKinds];
+    for (int k = 0; k < kNumSpeedModelKinds; ++k) own[k] = loo[k].rmse[static_cast<Eigen::Index>(d)];
+    kinds[d] = simplest(own);
+  }
+  return kinds;
 }
 
 SpeedGroup SpeedModel::GroupOf(int parameter) const {
