@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "lib/format.h"
-#include "lib/io.h"
+#include "lib/error.h"
 
 namespace gaitlab {
 namespace {
@@ -110,7 +110,8 @@ PolynomialSpeedModel PolynomialSpeedModel::WithNoise(const GaussianProcess& data
 
 void PolynomialSpeedModel::Factorise() {
   const Eigen::Index n = inputs_.size(), D = y_.cols();
-  const Eigen::MatrixXd Phi = Design();
+  design_ = Design();
+  const Eigen::MatrixXd& Phi = design_;
   K_inv_.assign(static_cast<size_t>(D), Eigen::MatrixXd());
   alpha_ = Eigen::MatrixXd::Zero(n, D);
   lml_.assign(static_cast<size_t>(D), 0.0);
@@ -130,7 +131,7 @@ GpPrediction PolynomialSpeedModel::Predict(double input, bool include_noise) con
   Require(std::isfinite(input), "PolynomialSpeedModel: prediction input is not finite (" + FormatNumber(input) + ")");
   const Eigen::Index D = y_.cols();
   const Eigen::VectorXd phi = Basis(input);
-  const Eigen::VectorXd k = Design() * phi;  // n: k(v_i, input)
+  const Eigen::VectorXd k = design_ * phi;  // n: k(v_i, input)
   GpPrediction out;
   out.mean.resize(D);
   out.variance.resize(D);

@@ -59,6 +59,7 @@ class PolynomialSpeedModel {
   Eigen::VectorXd mean_, scale_;  // per output
   std::vector<bool> constant_;
   std::vector<double> noise_, lml_;
+  Eigen::MatrixXd design_;              // n x p, the basis at the training inputs (set by Factorise)
   std::vector<Eigen::MatrixXd> K_inv_;  // per output, n x n
   Eigen::MatrixXd alpha_;               // n x D
 };
