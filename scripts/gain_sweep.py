@@ -14,12 +14,15 @@ usage: gain_sweep.py --runs DIR [--base wcpg] [--speeds 0.5,1.0,1.5] [--seeds 1,
 
 DIR is a group study's output (DIR/runs/speed_V/BASE_seedS/policy.json).  Finished scores are
 kept in OUT (one JSON per seed and scale), so an interrupted sweep continues.  Prints a Markdown
-table of the total per scale (mean +- sd over seeds, with the falls) and writes OUT/sweep.json.
+table of the total per scale (mean +- sd over seeds, with the falls) and writes OUT/sweep.json
+and OUT/sweep.png (every seed's total against the scale, the median joined per speed; totals
+above the RCF's 6 and falls leave the plot at its top).
 """
 import argparse
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -64,6 +67,35 @@ def score(a, speeds, seed, s):
     return out
 
 
+def plot(a, speeds, seeds, scales, res):
+    """Each seed's total against the scale, per speed, the median over seeds joined (gnuplot)."""
+    if not shutil.which("gnuplot"):
+        print("gain_sweep: gnuplot not found: no sweep.png", file=sys.stderr)
+        return
+    dat = os.path.join(a.out, "sweep.dat")
+    with open(dat, "w") as fh:
+        fh.write("# scale " + " ".join("median_%.2f %s" % (v, " ".join("seed%d_%.2f" % (s, v) for s in seeds)) for v in speeds) + "\n")
+        for sc in scales:
+            row = []
+            for v in speeds:
+                tot = [res[(seed, sc)]["%.2f" % v]["cost"]["total"] for seed in seeds]
+                row += [statistics.median(tot)] + tot
+            fh.write("%g %s\n" % (sc, " ".join("%.6g" % x for x in row)))
+    png = os.path.join(a.out, "sweep.png")
+    w = 1 + len(seeds)
+    plots = []
+    for i, v in enumerate(speeds):
+        col = 2 + i * w
+        plots.append("'%s' using 1:%d with linespoints lw 2 lc %d title '%.2f m/s (median)'" % (dat, col, i + 1, v))
+        plots += ["'%s' using 1:%d with points pt 7 ps 0.6 lc %d notitle" % (dat, col + 1 + k, i + 1) for k in range(len(seeds))]
+    script = ("set terminal pngcairo size 900,520; set output '%s'; set logscale x; set xrange [%g:%g]; set xtics (%s);"
+              "set xlabel 'joint gains x s (KP x s, KD x sqrt s)'; set ylabel 'total cost (RCF = 6), each seed';"
+              "set yrange [2.5:6.5]; set key top left; set grid;"
+              "set title 'Cost along the softening direction (%s, scaled %s policies)'; plot %s"
+              % (png, min(scales) * 0.9, max(scales) * 1.1, ", ".join("'%g' %g" % (x, x) for x in scales), a.robot, a.base, ", ".join(plots)))
+    subprocess.run(["gnuplot", "-e", script], check=False)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", required=True, help="a group study's output folder")
@@ -104,6 +136,7 @@ def main():
     with open(os.path.join(a.out, "sweep.json.tmp"), "w") as fh:
         json.dump({"base": a.base, "seeds": seeds, "speeds": speeds, "rows": table}, fh, indent=1)
     os.replace(os.path.join(a.out, "sweep.json.tmp"), os.path.join(a.out, "sweep.json"))
+    plot(a, speeds, seeds, scales, res)
 
 
 if __name__ == "__main__":
