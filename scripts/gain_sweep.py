@@ -27,6 +27,8 @@ import statistics
 import subprocess
 import sys
 
+from study_util import run_gaitlab, write_json_atomic
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -55,14 +57,9 @@ def score(a, speeds, seed, s):
             json.dump(scaled_policy(src, s), fh)
     cmd = [a.gaitlab, "evaluate", "--robot", a.robot, "--model", a.model, "--speeds", ",".join(map(str, speeds)),
            "--direct", direct, "--threads", str(a.threads), "--json"]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise SystemExit("gain_sweep: %s failed: %s" % (" ".join(cmd), (p.stderr or p.stdout).strip().splitlines()[-1]))
     out = {"%.2f" % x["speed"]: {"cost": x["cost"], "fell": x["summary"]["fell"]}
-           for x in json.loads(p.stdout)["results"] if x["label"] == "direct"}
-    with open(result + ".tmp", "w") as fh:
-        json.dump(out, fh)
-    os.replace(result + ".tmp", result)
+           for x in json.loads(run_gaitlab(cmd, "gain_sweep"))["results"] if x["label"] == "direct"}
+    write_json_atomic(result, out)
     print("scored %s" % key, file=sys.stderr, flush=True)
     return out
 
@@ -133,9 +130,7 @@ def main():
             cells.append("%.3f ± %.3f, %d" % (m, sd, falls) if falls == 0 else "%.1f ± %.1f, **%d**" % (m, sd, falls))
         table.append(row)
         print("| %.2f | %s |" % (s, " | ".join(cells)))
-    with open(os.path.join(a.out, "sweep.json.tmp"), "w") as fh:
-        json.dump({"base": a.base, "seeds": seeds, "speeds": speeds, "rows": table}, fh, indent=1)
-    os.replace(os.path.join(a.out, "sweep.json.tmp"), os.path.join(a.out, "sweep.json"))
+    write_json_atomic(os.path.join(a.out, "sweep.json"), {"base": a.base, "seeds": seeds, "speeds": speeds, "rows": table}, indent=1)
     plot(a, speeds, seeds, scales, res)
 
 

@@ -29,6 +29,8 @@ import subprocess
 import sys
 import threading
 
+from study_util import run_gaitlab, write_json_atomic
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GROUPINGS = ["wcpg", "gains", "both"]
 TERMS = ["total", "speed", "torques", "energy", "pitch_roll", "joint_limits", "control"]
@@ -65,9 +67,7 @@ def learn(a, v, seed, grouping):
     if os.path.exists(os.path.join(out, "checkpoint.json")):
         cmd.append("--resume")
     log("learning %s" % " ".join(cmd[1:]))
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise SystemExit("group_study: %s failed: %s" % (" ".join(cmd), (p.stderr or p.stdout).strip().splitlines()[-1]))
+    run_gaitlab(cmd, "group_study")
     return out
 
 
@@ -93,13 +93,8 @@ def evaluate(a, speeds, seed, grouping):
     for s in a.set:
         if not s.startswith("learn."):
             cmd += ["--set", s]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise SystemExit("group_study: %s failed: %s" % (" ".join(cmd), (p.stderr or p.stdout).strip().splitlines()[-1]))
-    out = json.loads(p.stdout)
-    with open(result + ".tmp", "w") as fh:
-        json.dump(out, fh)
-    os.replace(result + ".tmp", result)
+    out = json.loads(run_gaitlab(cmd, "group_study"))
+    write_json_atomic(result, out)
     return out
 
 

@@ -21,6 +21,8 @@ import statistics
 import subprocess
 import sys
 
+from study_util import run_gaitlab
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -35,9 +37,7 @@ def learn(a, v, seed, optimizer):
         if os.path.exists(os.path.join(out, "checkpoint.json")):
             cmd.append("--resume")
         print("learning " + " ".join(cmd[1:]), file=sys.stderr, flush=True)
-        p = subprocess.run(cmd, capture_output=True, text=True)
-        if p.returncode != 0:
-            raise SystemExit("optimizer_study: %s failed: %s" % (" ".join(cmd), (p.stderr or p.stdout).strip().splitlines()[-1]))
+        run_gaitlab(cmd, "optimizer_study")
     with open(os.path.join(out, "learning_curve.csv")) as fh:
         return {int(r["update"]): float(r["total"]) for r in csv.DictReader(fh)}
 
