@@ -458,14 +458,27 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
   }
   try {
     Require(ck.at("format") == kCheckpointFormat, path_ + ": not a gaitlab learn checkpoint");
-    const Json diff = Json::diff(ck.at("config"), config_);
+    Json diff = Json::diff(ck.at("config"), config_);
+    Json optimizer = ck.at("optimizer");
+    // A larger learn.updates, all else equal, extends the run: the schedules the learner uses
+    // (geometric noise, PI2-CMA, CMA-ES) do not depend on the horizon, so the extended run is the
+    // longer run.  The final row and snapshot, written without an update, are redone as update `done`.
+    const int done = static_cast<int>(ck.at("curve").size()) - 1;
+    const bool extends = diff.size() == 1 && diff[0].at("path") == "/learn/updates";
+    if (extends) {
+      const int updates = config_.at("learn").at("updates").get<int>();
+      Require(updates >= done, path_ + ": the run has done " + std::to_string(done) + " updates; learn.updates = " +
+                                   std::to_string(updates) + " cannot shorten it");
+      optimizer.at("options")["updates"] = updates;
+      diff = Json::array();
+    }
     if (!diff.empty()) {
       std::string key = diff.front().at("path").get<std::string>();  // a JSON pointer: /learn/rollouts
       std::replace(key.begin(), key.end(), '/', '.');
       throw Error(path_ + ": written with other settings (first difference: config" + key +
                   "); resume with the same options or choose another --out");
     }
-    st->opt = OptimizerFromJson(ck.at("optimizer"));
+    st->opt = OptimizerFromJson(optimizer);
     st->initial_terms = TermsFromJson(ck.at("initial_terms"));
     FromJson(ck.at("weights"), "weights", &st->weights);
     st->have_weights = true;
@@ -473,6 +486,10 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
     for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it)
       st->snapshots[std::stoi(it.key())] = JsonToVector(*it, path_ + ": snapshots." + it.key());
     st->wall_before = ck.at("wall_time").get<double>();
+    if (extends && static_cast<int>(st->curve_json.size()) - 1 == st->opt->update() && !st->opt->done()) {
+      st->curve_json.pop_back();  // the finished run's last row: evaluated again with update `done`'s samples
+      if (done % config_.at("learn").at("snapshot_every").get<int>() != 0) st->snapshots.erase(done);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(path_ + ": damaged checkpoint (" + e.what() + ")");
   }

@@ -37,7 +37,8 @@ void RegisterLearn(CLI::App& root) {
   cmd->add_option("--threads", args->threads, "rollout threads (0 = one per core)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
   cmd->add_option("--params", args->params_file, "initial policy JSON (default: the RCF policy for --speed)");
-  cmd->add_flag("--resume", args->resume, "continue the run checkpointed in --out");
+  cmd->add_flag("--resume", args->resume,
+                "continue the run checkpointed in --out (a larger --updates extends a finished run)");
   cmd->add_flag("--quiet", args->quiet, "no progress bar");
   cmd->footer("Parameter groups for --config/--set: learn, contact, ground, limits, sim, trot, wcpg, gains "
               "(wcpg/gains: the initial policy).  Outputs in --out: policy.json, learning_curve.csv, "

@@ -370,6 +370,38 @@ TEST(TrotLearner, ACmaEsRunResumesToTheUninterruptedResult) {
                                {"learn.optimizer", "adam"});
 }
 
+// A finished run resumed with a larger learn.updates continues to exactly the longer run (the
+// geometric schedule does not depend on the horizon); a smaller one is refused, naming it.
+TEST(TrotLearner, AFinishedRunExtendedToMoreUpdatesIsTheLongerRun) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 3;
+  o.snapshot_every = 2;
+  const std::string dir = TempDir("extend");
+  const LearnResult three = TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o).Run(dir, false, 2, false);
+  ASSERT_EQ(three.snapshots.count(3), 1u);  // the final snapshot, off the every-2 grid
+  LearnOptions longer = o;
+  longer.updates = 5;
+  const LearnResult whole =
+      TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), longer).Run(TempDir("extend_whole"), false, 2, false);
+  const TrotLearner extender(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), longer);
+  const LearnResult extended = extender.Run(dir, true, 1, false);
+  EXPECT_EQ(extended.resumed_from, 3);
+  ASSERT_EQ(extended.curve.size(), whole.curve.size());
+  for (size_t i = 0; i < whole.curve.size(); ++i) {
+    EXPECT_EQ(extended.curve[i].cost.total, whole.curve[i].cost.total) << i;
+    EXPECT_EQ(extended.curve[i].stddev, whole.curve[i].stddev) << i;
+  }
+  EXPECT_NE(whole.curve[4].cost.total, whole.curve[3].cost.total);  // updates 3 and 4 did move the mean
+  EXPECT_EQ(extender.space().ToVector(extended.policy), extender.space().ToVector(whole.policy));
+  ASSERT_EQ(extended.snapshots.size(), whole.snapshots.size());
+  for (const auto& [u, theta] : whole.snapshots) EXPECT_EQ(extended.snapshots.at(u), theta) << u;
+  LearnOptions shorter = o;
+  shorter.updates = 2;
+  test_util::ExpectErrorNaming(
+      [&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), shorter).Run(dir, true, 1, false); },
+      {"checkpoint.json", "done 5 updates", "learn.updates = 2"});
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
