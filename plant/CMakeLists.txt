@@ -7,6 +7,15 @@ if(TARGET gaitlab_plant)
   endif()
 endif()
 
+# Optional: PNG height maps (ground.type = map) through libpng; CSV maps need nothing.
+find_package(PNG QUIET)
+if(PNG_FOUND)
+  target_link_libraries(gaitlab_plant PRIVATE PNG::PNG)
+  target_compile_definitions(gaitlab_plant PRIVATE GAITLAB_HAVE_PNG)
+else()
+  message(STATUS "gaitlab: libpng not found (optional: PNG height maps; scripts/setup.sh installs it)")
+endif()
+
 # Optional: the same robot in MuJoCo (Debian libmujoco-dev) for `gaitlab bench --compare mujoco`
 # and a cross-check of the URDF loader. Nothing else needs it.
 find_package(mujoco QUIET)

@@ -9,9 +9,8 @@ using SimTK::Vec3;
 FootContactForce::FootContactForce(const SimTK::SimbodyMatterSubsystem& matter,
                                    const SimTK::GeneralForceSubsystem& forces,
                                    std::vector<ContactSphere> spheres, const ContactParams& contact,
-                                   const GroundParams& ground)
-    : matter_(matter), forces_(forces), spheres_(std::move(spheres)), p_(contact),
-      n_G_(Vec3(-std::sin(ground.slope), 0, std::cos(ground.slope))), p_GO_(0, 0, ground.height) {}
+                                   std::shared_ptr<const Terrain> terrain)
+    : matter_(matter), forces_(forces), spheres_(std::move(spheres)), p_(contact), terrain_(std::move(terrain)) {}
 
 void FootContactForce::realizeTopology(SimTK::State& state) const {
   anchors_index_ = forces_.allocateDiscreteVariable(
@@ -36,15 +35,19 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   const SimTK::MobilizedBody& body = matter_.getMobilizedBody(s.body);
   ContactSample out;
   const Vec3 p_GS = body.findStationLocationInGround(state, s.p_BS);
-  out.penetration = s.radius - HeightAbove(p_GS);
+  double height;
+  SimTK::UnitVec3 n_G;
+  terrain_->Below(p_GS, &height, &n_G);
+  out.penetration = s.radius - height;
   if (out.penetration <= 0) return out;
   // Contact point: middle of the overlap, below the centre along the normal.
-  const Vec3 p_GC = p_GS - (s.radius - 0.5 * out.penetration) * n_G_;
+  const Vec3 p_GC = p_GS - (s.radius - 0.5 * out.penetration) * n_G;
   out.p_GC = p_GC;
+  out.normal_G = n_G;
   const Vec3 p_BC = body.findStationAtGroundPoint(state, p_GC);
   out.p_BC = p_BC;
   const Vec3 v_GC = body.findStationVelocityInGround(state, p_BC);
-  const double pen_rate = -(~n_G_ * v_GC);
+  const double pen_rate = -(~n_G * v_GC);
   out.velocity_G = v_GC;
   const double k = (4.0 / 3.0) * p_.stiffness * std::sqrt(s.radius);
   const ContactAnchor& a = Anchors(state)[i];
@@ -55,7 +58,7 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   out.in_contact = true;
   out.normal_force = fn;
   out.normal_damping = c_n;
-  const Vec3 v_t = v_GC - (~n_G_ * v_GC) * n_G_;
+  const Vec3 v_t = v_GC - (~n_G * v_GC) * n_G;
   out.slip_velocity_G = v_t;
 
   Vec3 f_t(0);
@@ -63,7 +66,7 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
   const double c_t = k_t * p_.tangential_time;
   if (a.active) {
     Vec3 stretch = p_GC - a.p_GA;
-    stretch -= (~n_G_ * stretch) * n_G_;
+    stretch -= (~n_G * stretch) * n_G;
     f_t = -k_t * stretch - c_t * v_t;
     out.sliding = a.sliding;
   } else {
@@ -79,7 +82,7 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
     out.tangential_damping = c_t;
     out.tangential_stiffness = a.active ? k_t : 0.0;
   }
-  out.force_G = fn * n_G_ + f_t;
+  out.force_G = fn * n_G + f_t;
   return out;
 }
 
@@ -121,7 +124,10 @@ void FootContactForce::UpdateAnchors(SimTK::State& state) const {
       a.active = a.sliding = false;
       continue;
     }
-    const Vec3 p_surface = c.p_GC + (HeightAbove(c.p_GC) * -1.0) * n_G_;  // project onto plane
+    double h;
+    SimTK::UnitVec3 n_G;
+    terrain_->Below(c.p_GC, &h, &n_G);
+    const Vec3 p_surface = c.p_GC + (h * -1.0) * n_G;  // project onto the tangent plane
     if (!a.active) {
       a.active = true;
       a.sliding = false;
@@ -130,7 +136,7 @@ void FootContactForce::UpdateAnchors(SimTK::State& state) const {
     }
     const double slip = c.slip_velocity_G.norm();
     Vec3 stretch = p_surface - a.p_GA;
-    stretch -= (~n_G_ * stretch) * n_G_;
+    stretch -= (~n_G * stretch) * n_G;
     const double elastic = stretch.norm() / p_.stick_length;  // |k_t s| / F_n
     if (a.sliding && slip < p_.transition_velocity) a.sliding = false;
     else if (!a.sliding && elastic > p_.static_friction) a.sliding = true;

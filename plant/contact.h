@@ -1,4 +1,5 @@
-// Compliant foot-ground contact: sphere on half-space.
+// Compliant foot-ground contact: sphere on the ground's surface (plant/terrain.h: a plane or
+// a height field, against the local tangent plane under the sphere).
 //
 // Normal force (Hertz with Hunt-Crossley dissipation), per sphere of radius R at penetration
 // d > 0 and penetration rate d_dot:
@@ -24,6 +25,7 @@
 
 #include "Simbody.h"
 #include "plant/params.h"
+#include "plant/terrain.h"
 
 namespace gaitlab {
 
@@ -40,6 +42,7 @@ struct ContactSample {
   double normal_force = 0;    ///< N, along the ground normal
   SimTK::Vec3 force_G{0};     ///< N, total force on the foot, in G
   SimTK::Vec3 p_GC{0};        ///< contact point, in G
+  SimTK::UnitVec3 normal_G{0, 0, 1};  ///< the ground's normal at the contact (up), in G
   SimTK::Vec3 slip_velocity_G{0};  ///< m/s, tangential velocity of the contact point
   bool in_contact = false;
   bool sliding = false;
@@ -65,7 +68,7 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
  public:
   FootContactForce(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::GeneralForceSubsystem& forces,
                    std::vector<ContactSphere> spheres, const ContactParams& contact,
-                   const GroundParams& ground);
+                   std::shared_ptr<const Terrain> terrain);
 
   /// Force on sphere i in this state (needs Stage::Velocity).
   ContactSample Sample(const SimTK::State& state, int i) const;
@@ -80,9 +83,21 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   void SetApplyForces(bool apply) { apply_ = apply; }
   int NumSpheres() const { return static_cast<int>(spheres_.size()); }
   const ContactSphere& Sphere(int i) const { return spheres_[i]; }
-  const SimTK::UnitVec3& Normal() const { return n_G_; }
-  /// Signed height of a point above the ground surface (m).
-  double HeightAbove(const SimTK::Vec3& p_G) const { return ~n_G_ * (p_G - p_GO_); }
+  const Terrain& Ground() const { return *terrain_; }
+  /// The ground's normal under a point (the local tangent plane's).
+  SimTK::UnitVec3 NormalBelow(const SimTK::Vec3& p_G) const {
+    double d;
+    SimTK::UnitVec3 n;
+    terrain_->Below(p_G, &d, &n);
+    return n;
+  }
+  /// Signed height of a point above the ground surface (m), along the local normal.
+  double HeightAbove(const SimTK::Vec3& p_G) const {
+    double d;
+    SimTK::UnitVec3 n;
+    terrain_->Below(p_G, &d, &n);
+    return d;
+  }
 
   // Force::Custom::Implementation
   void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
@@ -98,8 +113,7 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   const SimTK::GeneralForceSubsystem& forces_;
   std::vector<ContactSphere> spheres_;
   ContactParams p_;
-  SimTK::UnitVec3 n_G_;  ///< ground normal
-  SimTK::Vec3 p_GO_;     ///< a point on the ground surface
+  std::shared_ptr<const Terrain> terrain_;
   bool apply_ = true;
   mutable SimTK::DiscreteVariableIndex anchors_index_;  // set once, at realizeTopology
 };

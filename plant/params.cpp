@@ -28,6 +28,21 @@ bool GroundParams::IsValid(std::string* why) const {
   if (!std::isfinite(height)) return Fail(why, "ground.height must be finite");
   if (!std::isfinite(slope) || std::abs(slope) >= 1.2)
     return Fail(why, "ground.slope must be a finite angle in (-1.2, 1.2) rad");
+  if (type != "plane" && type != "step" && type != "stairs" && type != "rough" && type != "map")
+    return Fail(why, "ground.type must be plane, step, stairs, rough or map (got \"" + type + "\")");
+  if (!std::isfinite(x0)) return Fail(why, "ground.x0 must be finite");
+  if (!std::isfinite(step_height) || std::abs(step_height) > 2) return Fail(why, "ground.step_height must be in [-2, 2] m");
+  if (!Positive(edge)) return Fail(why, "ground.edge must be > 0 m");
+  if (steps < 1 || steps > 1000) return Fail(why, "ground.steps must be in [1, 1000]");
+  if (!std::isfinite(step_length) || step_length <= edge) return Fail(why, "ground.step_length must be > ground.edge");
+  if (!NonNegative(amplitude) || amplitude > 1) return Fail(why, "ground.amplitude must be in [0, 1] m");
+  if (!Positive(wavelength)) return Fail(why, "ground.wavelength must be > 0 m");
+  if (modes < 1 || modes > 4096) return Fail(why, "ground.modes must be in [1, 4096]");
+  if (seed < 0) return Fail(why, "ground.seed must be >= 0");
+  if (type == "map" && map.empty()) return Fail(why, "ground.type = map needs ground.map (a .csv or .png file)");
+  if (!Positive(cell)) return Fail(why, "ground.cell must be > 0 m");
+  if (!std::isfinite(map_x) || !std::isfinite(map_y)) return Fail(why, "ground.map_x and ground.map_y must be finite");
+  if (!std::isfinite(map_scale)) return Fail(why, "ground.map_scale must be finite");
   return true;
 }
 

@@ -61,12 +61,42 @@ struct ContactParams {
 /// The ground: a half-space whose surface passes through (0, 0, height) and rises along +x
 /// with the slope angle (a rotation about the y axis). Field docs: VisitFields.
 struct GroundParams {
+  std::string type = "plane";
   double height = 0.0;
   double slope = 0.0;
+  double x0 = 0.5;
+  double step_height = 0.05;
+  double edge = 0.01;
+  int steps = 5;
+  double step_length = 0.3;
+  double amplitude = 0.01;
+  double wavelength = 0.5;
+  int modes = 32;
+  int seed = 1;
+  std::string map;
+  double cell = 0.02;
+  double map_x = 0.0;
+  double map_y = 0.0;
+  double map_scale = 1.0;
   template <class V>
   void VisitFields(V& v) {
+    v("type", type, "plane, step, stairs, rough or map (plant/terrain.h)");
     v("height", height, "m, ground surface height at x = y = 0");
     v("slope", slope, "rad, ground inclination about y (surface z = height + x tan(slope), rises along +x)");
+    v("x0", x0, "m, where the step, the stairs or the roughness begin (along +x)");
+    v("step_height", step_height, "m, rise of a step (< 0: down)");
+    v("edge", edge, "m, width of a step's rounded (C1) edge");
+    v("steps", steps, "number of stairs");
+    v("step_length", step_length, "m, tread length of the stairs");
+    v("amplitude", amplitude, "m, RMS height of the roughness");
+    v("wavelength", wavelength, "m, mean wavelength of the roughness");
+    v("modes", modes, "plane waves summed into the roughness");
+    v("seed", seed, "random seed of the roughness");
+    v("map", map, "height map file, .csv (m) or .png (grey, times map_scale)");
+    v("cell", cell, "m, grid spacing of the height map");
+    v("map_x", map_x, "m, x of the map's first column");
+    v("map_y", map_y, "m, y of the map's first row");
+    v("map_scale", map_scale, "m, height of a white pixel in a PNG map");
   }
   bool IsValid(std::string* why) const;
 };

@@ -186,7 +186,7 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   // The elastic-anchor model always exists: it answers the contact queries. When one of
   // Simbody's own contact models is chosen (for comparison), it applies no force itself.
   ContactParams query_params = params_.contact;
-  contact_ = new FootContactForce(matter_, forces_, spheres, query_params, params_.ground);
+  contact_ = new FootContactForce(matter_, forces_, spheres, query_params, MakeTerrain(params_.ground));
   contact_->SetApplyForces(params_.contact.model == "elastic_anchor");
 
   SimTK::Force::Custom(forces_, contact_);
@@ -221,6 +221,8 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
 void Plant::AddSimbodyContact(const std::vector<ContactSphere>& spheres) {
   const ContactParams& c = params_.contact;
   if (c.model == "elastic_anchor") return;
+  Require(contact_->Ground().IsPlane(), "contact.model = " + c.model + " needs ground.type = plane (a height field needs "
+                                        "contact.model = elastic_anchor)");
   const double E = std::pow(2.0, 1.5) * c.stiffness;
   const SimTK::Rotation R_slope(params_.ground.slope, SimTK::YAxis);  // normal (-sin, 0, cos)
   if (c.model == "smooth_sphere") {
@@ -282,7 +284,7 @@ void Plant::PreloadContact(int foot, const Vec3& F_G) {
   system_.realize(state_, Stage::Velocity);
   const ContactSample c = contact_->Sample(state_, foot);
   if (!c.in_contact) return;
-  const SimTK::UnitVec3& n = contact_->Normal();
+  const SimTK::UnitVec3& n = c.normal_G;
   const double fn = ~F_G * n;
   if (fn <= 0) return;
   Vec3 ft = F_G - fn * n;
@@ -331,7 +333,8 @@ void Plant::PlaceOnGround(double clearance) {
   }
   const SimTK::MobilizedBody& base = matter_.getMobilizedBody(mobods_[0]);
   Transform X = base.getBodyTransform(state_);
-  X.updP() += (clearance - lowest) * contact_->Normal();
+  // Along the normal under the base (the plane's normal; on a height field the local one).
+  X.updP() += (clearance - lowest) * contact_->NormalBelow(X.p());
   base.setQToFitTransform(state_, X);
 }
 
@@ -430,13 +433,14 @@ bool Plant::TouchingDown() {
   for (int f = 0; f < NumFeet(); ++f) {
     const ContactSphere& sp = contact_->Sphere(f);
     const SimTK::MobilizedBody& b = matter_.getMobilizedBody(sp.body);
-    const double clearance = contact_->HeightAbove(b.findStationLocationInGround(s, sp.p_BS)) - sp.radius;
+    const Vec3 p_GS = b.findStationLocationInGround(s, sp.p_BS);
+    const double clearance = contact_->HeightAbove(p_GS) - sp.radius;
     if (clearance <= 0) {
       if (std::isnan(touch_time_[f])) touch_time_[f] = s.getTime();
       out = out || s.getTime() - touch_time_[f] < params_.sim.touchdown_time;
     } else {
       touch_time_[f] = SimTK::NaN;
-      const double approach = -(~contact_->Normal() * b.findStationVelocityInGround(s, sp.p_BS));
+      const double approach = -(~contact_->NormalBelow(p_GS) * b.findStationVelocityInGround(s, sp.p_BS));
       out = out || clearance < approach * params_.sim.control_period;
     }
   }
@@ -493,8 +497,6 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   // force law.
   const int m = int(im.active.size());
   Eigen::Map<Eigen::VectorXd> udot(&udot_[0], nu);  // a SimTK Vector of its own is contiguous
-  const SimTK::UnitVec3& n = contact_->Normal();
-  const SimTK::Mat33 tt = SimTK::Mat33(1) - SimTK::Vec3(n) * ~SimTK::Vec3(n);
   im.A.resize(3 * m, 3 * m);
   im.rhs.resize(3 * m);
   SimTK::Mat33 D[Implicit::kMaxRows / 3];
@@ -502,6 +504,10 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   for (int k = 0; k < m; ++k) {
     const int foot = im.active[k];
     const ContactSample& c = im.samples[foot];
+    const SimTK::UnitVec3& n = c.normal_G;
+    SimTK::Mat33 tt;  // I - n n', the tangent plane's projector
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) tt(r, q) = (r == q ? 1.0 : 0.0) - n[r] * n[q];
     // The tangential force scales with F_n (k_t = F_n / stick_length, the cap mu F_n), so the
     // normal damping acts on the whole force: dF/dv = -(c_n / F_n) F n' - c_t (I - n n').
     D[k] = (c.normal_damping / c.normal_force) * c.force_G * ~SimTK::Vec3(n) + c.tangential_damping * tt;
@@ -536,6 +542,7 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   for (int k = 0; k < m; ++k) {
     const int foot = im.active[k];
     const ContactSample& c = im.samples[foot];
+    const SimTK::UnitVec3& n = c.normal_G;
     const Vec3 dv(im.dv(3 * k), im.dv(3 * k + 1), im.dv(3 * k + 2));
     const Vec3 dF = -(D[k] * dv) - KV[k];
     // Within the force law: no pull, and the tangential force inside the friction cone.

@@ -158,8 +158,11 @@ class Plant {
   double TotalMass() const;
   double Weight() const { return TotalMass() * params_.sim.gravity; }
   SimTK::Vec3 CenterOfMass() const;
+  /// Signed height of p above the ground along the local normal (plant/terrain.h, Terrain::Below).
   double HeightAboveGround(const SimTK::Vec3& p_G) const { return contact_->HeightAbove(p_G); }
-  const SimTK::UnitVec3& GroundNormal() const { return contact_->Normal(); }
+  /// The ground's normal under p (a constant on the plane).
+  SimTK::UnitVec3 GroundNormal(const SimTK::Vec3& p_G) const { return contact_->NormalBelow(p_G); }
+  const Terrain& Ground() const { return contact_->Ground(); }
 
   /// Direct access for advanced use (e.g. state mutation in tests).
   const SimTK::MultibodySystem& System() const { return system_; }

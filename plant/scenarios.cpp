@@ -72,7 +72,7 @@ void SettleAtStaticEquilibrium(Plant& plant) {
   const ContactParams& c = plant.Params().contact;
   double depth = 0;
   int n = 0;
-  const Vec3 normal = plant.GroundNormal();
+  const Vec3 normal = plant.GroundNormal(plant.BasePose().p());
   for (int f = 0; f < nf; ++f) {
     const double fn = ~st.foot_forces[f] * normal;
     if (fn <= 0) continue;

@@ -25,7 +25,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libsimbody-dev libeigen3-dev libceres-dev liburdfdom-dev liburdfdom-headers-dev
   libtinyxml-dev libconsole-bridge-dev
-  nlohmann-json3-dev libcli11-dev libyaml-cpp-dev
+  nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3
   clang libclang-rt-dev

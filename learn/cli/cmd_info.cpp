@@ -164,11 +164,13 @@ void RegisterInfo(CLI::App& root) {
                            FormatNumber(robot.options.foot_radius, 4) + " m at its origin (foot_radius in a profile)");
     }
     j["warnings"] = warnings;
+    j["ground"] = plant.Ground().Describe();
 
     if (args->json) return PrintJson(j);
     std::printf("robot %s (%s)\n  mass %.6g kg, %d mobilities, %zu moving bodies\n", model->name.c_str(),
                 model->source.c_str(), model->TotalMass(), plant.NumMobilities(), model->bodies.size());
     std::printf("  profile %s\n", robot.profile.source.empty() ? "none" : robot.profile.source.c_str());
+    std::printf("  ground: %s\n", plant.Ground().Describe().c_str());
     if (!robot.profile.limits_source.empty()) std::printf("  limits from: %s\n", robot.profile.limits_source.c_str());
     std::printf("  %-28s %-10s %10s %10s %8s %8s\n", "joint", "type", "lower", "upper", "effort", "vel");
     for (const auto& jt : joints)

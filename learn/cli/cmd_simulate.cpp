@@ -10,6 +10,7 @@
 #include "gait/robot_defaults.h"
 #include "gait/trot_sim.h"
 #include "learn/gait_table.h"
+#include "plant/terrain.h"
 
 namespace gaitlab::cli {
 
@@ -69,6 +70,8 @@ void RegisterSimulate(CLI::App& root) {
     j["robot"] = model->name;
     j["speed"] = args->speed;
     j["froude"] = defaults.Froude(args->speed);
+    const std::string ground = MakeTerrain(params.ground)->Describe();
+    j["ground"] = ground;
     if (args->json) return PrintJson(j);
     std::printf("%s trot at %.2f m/s for %.1f s: mean speed %.3f m/s (error %.1f%%), CoT %.3f, max roll %.3f, "
                 "max pitch %.3f rad, %s, %.1fx real time\n"
@@ -77,6 +80,7 @@ void RegisterSimulate(CLI::App& root) {
                 model->name.c_str(), args->speed, s.sim_time, s.mean_speed, 100 * s.speed_error, s.cot, s.max_roll,
                 s.max_pitch, s.fell ? ("FELL at " + std::to_string(s.fall_time) + " s").c_str() : "no fall", s.rtf,
                 s.ik_unreachable, s.ik_clamped, s.torque_saturations, s.joint_stop_contacts);
+    std::printf("  ground: %s\n", ground.c_str());
   });
 }
 

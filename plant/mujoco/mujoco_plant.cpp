@@ -131,7 +131,8 @@ MujocoPlant::MujocoPlant(const RobotModel& model, const PlantParams& params, dou
   Require(fs::is_regular_file(model.source),
           "bench --compare mujoco: robot '" + model.name + "' has no URDF file to give MuJoCo (source '" +
               model.source + "')");
-  Require(params.ground.slope == 0, "bench --compare mujoco: only flat ground (ground.slope = 0)");
+  Require(params.ground.slope == 0 && params.ground.type == "plane",
+          "bench --compare mujoco: only flat ground (ground.type = plane, ground.slope = 0)");
   {
     TempDir dir;
     WriteFileAtomic((dir.path / "robot.urdf").string(), UrdfForMujoco(model, params));

@@ -20,7 +20,14 @@ cp "$L/policy.json" "$T/policy_first.json"
 if "$G" learn --speed 1 --updates 2 --rollouts 4 --episode 2.5 --out "$L" --quiet --resume \
      --set learn.settle=1.5 --set learn.validate=0 >/dev/null && cmp -s "$L/policy.json" "$T/policy_first.json"; then
   ok "learn --resume of a finished run"; else bad "learn --resume of a finished run"; fi
-expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 3 --rollouts 4 \
+expect_error "learn resume with other settings" "other settings" "$G" learn --speed 1 --updates 2 --rollouts 6 \
+  --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
+# a larger --updates extends the finished run: one more row; a smaller one is refused
+if "$G" learn --speed 1 --updates 3 --rollouts 4 --episode 2.5 --out "$L" --quiet --resume \
+     --set learn.settle=1.5 --set learn.validate=0 >/dev/null && [ "$(wc -l <"$L/learning_curve.csv")" -eq 5 ] &&
+   ! cmp -s "$L/policy.json" "$T/policy_first.json"; then
+  ok "learn --resume --updates 3 extends a 2-update run"; else bad "learn --resume --updates 3 extends a 2-update run"; fi
+expect_error "learn --resume cannot shorten a run" "cannot shorten" "$G" learn --speed 1 --updates 1 --rollouts 4 \
   --episode 2.5 --out "$L" --quiet --resume --set learn.settle=1.5 --set learn.validate=0
 expect_error "learn --seed -1" "--seed" "$G" learn --seed -1 --out "$T/s" --quiet
 expect_error "learn --groups with an unknown group" "learn.groups: unknown group 'impedance'" "$G" learn --groups wcpg,impedance --out "$T/g" --quiet
