@@ -18,6 +18,10 @@
 #include "test/expect_error.h"
 #include "test/plant/test_util.h"
 
+#ifdef GAITLAB_HAVE_PNG
+#include <png.h>
+#endif
+
 namespace gaitlab {
 namespace {
 
@@ -184,6 +188,56 @@ TEST(Terrain, BadMapsGetOneLineNamingTheFileAndPlace) {
   std::ofstream(not_png) << "0,0\n";
   test_util::ExpectErrorNaming([&] { MakeTerrain(MapGround(not_png, 0, 0, 0.1)); }, {"fake.png"}, true);
 }
+
+#ifdef GAITLAB_HAVE_PNG
+// An 8- or 16-bit grey PNG of `value(c, r)`, written through libpng.
+template <class F>
+std::string WritePng(const std::string& name, int w, int h, int depth, F value) {
+  const std::string path = TempPath(name);
+  FILE* f = std::fopen(path.c_str(), "wb");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_set_IHDR(png, info, w, h, depth, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  std::vector<png_byte> row(static_cast<size_t>(w) * depth / 8);
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      const unsigned v = value(c, r);
+      if (depth == 16) {
+        row[2 * c] = static_cast<png_byte>(v >> 8);
+        row[2 * c + 1] = static_cast<png_byte>(v & 0xff);
+      } else {
+        row[c] = static_cast<png_byte>(v);
+      }
+    }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+  return path;
+}
+
+// PNG maps: pixel (column c, row r) at (map_x + c cell, map_y + r cell), height value / full
+// scale * map_scale.
+TEST(Terrain, APngMapReadsItsPixelsAsHeights) {
+  ASSERT_TRUE(TerrainReadsPng());
+  for (int depth : {8, 16}) {
+    const unsigned full = depth == 16 ? 65535 : 255;
+    const auto value = [&](int c, int r) { return (37u * c + 91u * r) % (full + 1); };
+    GroundParams g = MapGround(WritePng("map" + std::to_string(depth) + ".png", 9, 7, depth, value), 0.5, -0.2, 0.04);
+    g.map_scale = 0.3;
+    const auto t = MakeTerrain(g);
+    double a, b;
+    for (int r = 0; r < 7; ++r)
+      for (int c = 0; c < 9; ++c)
+        EXPECT_NEAR(t->Height(0.5 + c * 0.04, -0.2 + r * 0.04, &a, &b), 0.3 * value(c, r) / full, 1e-14)
+            << depth << "-bit pixel " << c << "," << r;
+  }
+}
+#endif
 
 // A 10 kg sled, its rectangle level in the link frame, turned to lie on a height field tilted
 // by theta along an azimuth that mixes x and y, released in static equilibrium: it stays, the
