@@ -1,5 +1,7 @@
 #include "gait/measurement.h"
 
+#include "plant/terrain.h"
+
 namespace gaitlab {
 
 void MeasureRobot(const Plant& plant, const Legs& legs, double contact_force, RobotMeasurement* m) {
@@ -9,6 +11,7 @@ void MeasureRobot(const Plant& plant, const Legs& legs, double contact_force, Ro
   m->rpy = plant.BaseRpy();
   m->q = plant.JointPositions();
   m->qd = plant.JointVelocities();
+  m->ground_height = plant.Ground().Height(m->X_GB.p()[0], m->X_GB.p()[1], &m->ground_dhdx, &m->ground_dhdy);
   for (int i = 0; i < kNumLegs; ++i) {
     const ContactSample c = plant.FootContact(legs.Foot(i));
     m->contact[i] = c.in_contact && c.normal_force > contact_force;

@@ -25,6 +25,10 @@ struct RobotMeasurement {
                                     ///< velocity estimate (the speed and height terms read the linear part)
   Rpy rpy;                          ///< rad, trunk roll, pitch, yaw of X_GB.R()
   std::array<bool, kNumLegs> contact{};  ///< per leg: foot in contact with a normal force above the threshold
+  /// The ground under the trunk (a terrain map, as a perceptive robot keeps one): its height
+  /// (m) and gradient at the base's (x, y); 0 on the default plane. The height hold reads the
+  /// trunk's height and vertical rate relative to it.
+  double ground_height = 0, ground_dhdx = 0, ground_dhdy = 0;
 };
 
 /// Fills `m` from the plant's current state, exactly (no realization): contact[i] is true when

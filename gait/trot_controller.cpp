@@ -72,7 +72,7 @@ SimTK::Vector TrotController::StartPosture(const Plant& plant) const {
 void TrotController::Reset(const Plant& plant) {
   MeasureRobot(plant, legs_, params_.contact_force, &meas_);
   yaw0_ = meas_.rpy.yaw;
-  z0_ = meas_.X_GB.p()[2];
+  z0_ = meas_.X_GB.p()[2] - meas_.ground_height;  // above the ground under the trunk
   t_ = 0;
   ramp_ = -1;
   wcpg_.SetParams(policy_.wcpg);
@@ -170,7 +170,8 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
                  params_.kp_yaw * WrapPi(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
   const double v_cmd = policy_.wcpg.V * ramp;
   const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]), mass_scale_ * params_.kd_speed * (0 - v_H[1]),
-                 mass_scale_ * (params_.kp_height * (z0_ - X_GB.p()[2]) - params_.kd_height * v_H[2]));
+                 mass_scale_ * (params_.kp_height * (z0_ - (X_GB.p()[2] - m.ground_height)) -
+                                params_.kd_height * (v_H[2] - (m.ground_dhdx * V_GB[1][0] + m.ground_dhdy * V_GB[1][1]))));
   const SimTK::SpatialVec W_G(R_GH * M_H, R_GH * F_H);
 
   // ---- InvDyn with the trunk load and the stabilisation wrench on the stance feet ----

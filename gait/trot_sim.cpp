@@ -9,6 +9,7 @@
 #include "lib/random.h"
 #include "plant/scenarios.h"
 #include "lib/json.h"
+#include "plant/terrain.h"
 
 namespace gaitlab {
 
@@ -157,6 +158,40 @@ class TrotMetrics {
   bool steady_ = false;
 };
 
+// The measurement the controller reads on tick k: the exact one (MeasureRobot), with the
+// options' sensor noise added, `latency` ticks old (the oldest one kept before that many exist).
+class Sensors {
+ public:
+  Sensors(const TrotRunOptions& o, double control_period)
+      : o_(o), delay_(static_cast<int>(std::lround(o.latency / control_period))), ring_(delay_ + 1) {}
+  bool Exact() const { return o_.joint_noise == 0 && o_.imu_noise == 0 && delay_ == 0; }
+  const RobotMeasurement& Read(const Plant& plant, const TrotController& ctrl, double contact_force, long k) {
+    RobotMeasurement& m = ring_[k % ring_.size()];
+    MeasureRobot(plant, ctrl.LegSet(), contact_force, &m);
+    RandomStream r(o_.noise_seed, 0x6e6f6973u /* "nois" */, static_cast<std::uint32_t>(k));
+    if (o_.joint_noise > 0)
+      for (int j = 0; j < m.q.size(); ++j) {
+        m.q[j] += o_.joint_noise * r.Normal();
+        m.qd[j] += 10.0 * o_.joint_noise * r.Normal();
+      }
+    if (o_.imu_noise > 0) {
+      m.rpy.roll += o_.imu_noise * r.Normal();
+      m.rpy.pitch += o_.imu_noise * r.Normal();
+      m.rpy.yaw += o_.imu_noise * r.Normal();
+      m.X_GB.updR() = SimTK::Rotation(  // rebuilt from the noisy angles (the ZYX body sequence of BaseRpy)
+                                      SimTK::BodyRotationSequence, m.rpy.yaw, SimTK::ZAxis, m.rpy.pitch, SimTK::YAxis,
+                                      m.rpy.roll, SimTK::XAxis);
+      for (int a = 0; a < 3; ++a) m.V_GB[0][a] += 10.0 * o_.imu_noise * r.Normal();
+    }
+    return ring_[std::max(0L, k - delay_) % ring_.size()];  // call once per tick, k = 0, 1, ...
+  }
+
+ private:
+  const TrotRunOptions& o_;
+  int delay_;
+  std::vector<RobotMeasurement> ring_;
+};
+
 // Counters: what the controller and the plant clamped on this tick.
 void CountClamps(const Plant& plant, const TrotController& ctrl, TrotSummary* s) {
   s->ik_unreachable += ctrl.Diagnostics().ik_unreachable;
@@ -173,6 +208,9 @@ void ValidateRunOptions(const TrotRunOptions& o) {
   Require(std::isfinite(o.start_noise) && o.start_noise >= 0, "start_noise must be a finite number >= 0 rad");
   Require(std::isfinite(o.target_speed), "target_speed must be finite");
   Require(std::isfinite(o.push_time), "push_time must be finite");
+  Require(std::isfinite(o.joint_noise) && o.joint_noise >= 0, "joint_noise must be a finite number >= 0 rad");
+  Require(std::isfinite(o.imu_noise) && o.imu_noise >= 0, "imu_noise must be a finite number >= 0 rad");
+  Require(std::isfinite(o.latency) && o.latency >= 0 && o.latency <= 1, "latency must be in [0, 1] s");
   if (o.push_time >= 0) {
     Require(std::isfinite(o.push_force[0]) && std::isfinite(o.push_force[1]) && std::isfinite(o.push_force[2]),
             "push_force must be finite");
@@ -210,20 +248,25 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
 
   TrotSummary s;
   s.commanded_speed = policy.wcpg.V;
-  s.standing_height = plant.BasePose().p()[2];
+  {
+    const Vec3 p = plant.BasePose().p();
+    double dhdx, dhdy;
+    s.standing_height = p[2] - plant.Ground().Height(p[0], p[1], &dhdx, &dhdy);
+  }
   s.weight = plant.Weight();
   TrotMetrics metrics(plant, policy, trot_params, opt);
   std::unique_ptr<TrotCsv> csv;
   if (!opt.csv_path.empty()) csv = std::make_unique<TrotCsv>(opt.csv_path, plant);
   const auto wall0 = std::chrono::steady_clock::now();
   TickSample x;
+  Sensors sensors(opt, plant_params.sim.control_period);
   for (int k = 0; k < ticks; ++k) {
     const double t = plant.Time();
     if (opt.push_time >= 0) {
       const bool on = t >= opt.push_time && t < opt.push_time + opt.push_duration;
       plant.SetBaseExternalForce(on ? opt.push_force : Vec3(0));
     }
-    const Vector& tau = ctrl.Compute(plant);
+    const Vector& tau = sensors.Exact() ? ctrl.Compute(plant) : ctrl.Compute(sensors.Read(plant, ctrl, trot_params.contact_force, k), plant);
     const StepResult sr = plant.Step(tau);
     if (!sr.ok()) {
       s.status = sr.status;

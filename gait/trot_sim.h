@@ -23,6 +23,12 @@ struct TrotRunOptions {
   double push_duration = 0;      ///< s
   std::string csv_path;          ///< trajectory CSV (empty: none), written atomically (lib/atomic_file.h)
   double target_speed = -1;      ///< m/s, speed the speed error is measured against (< 0: the policy's V)
+  // What the controller reads (gait/measurement.h), exact unless set: Gaussian noise drawn per
+  // tick from a stream keyed on (noise_seed, tick), and a delay of whole control ticks.
+  double joint_noise = 0;        ///< rad, sd on each joint angle; the joint rates get 10/s times it
+  double imu_noise = 0;          ///< rad, sd on roll, pitch and yaw; the gyro gets 10/s times it
+  double latency = 0;            ///< s, the measurement is this old (rounded to control ticks)
+  uint64_t noise_seed = 1;       ///< stream of the sensor noise
 };
 
 /// Figures of one run; names follow the `gaitlab simulate` JSON keys.
@@ -53,7 +59,7 @@ struct TrotSummary {
   double sim_time = 0, wall_time = 0, rtf = 0;
   StepStatus status = StepStatus::kOk;
   std::string message;
-  double standing_height = 0;    ///< m, base height at the start
+  double standing_height = 0;    ///< m, base height above the ground under it at the start
   double weight = 0;             ///< N, m g of the robot
 };
 

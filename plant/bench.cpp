@@ -42,7 +42,8 @@ template <class TorqueFn>
 BenchFigures Loop(const std::string& name, Plant& plant, double duration, TorqueFn torques) {
   BenchFigures out;
   out.name = name;
-  const double z0 = plant.BasePose().p()[2];
+  double dhdx, dhdy;  // the base's standing height above the ground under it
+  const double z0 = plant.BasePose().p()[2] - plant.Ground().Height(plant.BasePose().p()[0], plant.BasePose().p()[1], &dhdx, &dhdy);
   const int ticks = TickCount(duration, plant.Params().sim.control_period, "bench duration");
   const long steps0 = plant.NumSteps(), evals0 = plant.NumEvaluations();
   SlipMeter slip(plant.NumFeet());

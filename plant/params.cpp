@@ -49,6 +49,7 @@ bool GroundParams::IsValid(std::string* why) const {
 bool LimitParams::IsValid(std::string* why) const {
   if (!NonNegative(stop_stiffness)) return Fail(why, "limits.stop_stiffness must be >= 0");
   if (!NonNegative(stop_damping)) return Fail(why, "limits.stop_damping must be >= 0");
+  if (!Positive(effort_fraction) || effort_fraction > 10) return Fail(why, "limits.effort_fraction must be in (0, 10]");
   return true;
 }
 

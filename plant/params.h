@@ -106,6 +106,7 @@ struct LimitParams {
   double stop_stiffness = 1.0e4;
   double stop_damping = 10.0;
   bool saturate_effort = true;
+  double effort_fraction = 1.0;
   template <class V>
   void VisitFields(V& v) {
     v("stop_stiffness", stop_stiffness, "Nm/rad (N/m), compliant stop beyond the URDF limits");
@@ -113,6 +114,7 @@ struct LimitParams {
       "Nm s/rad (N s/m), linear damping inside a limit stop (a penetration-scaled Hunt-Crossley term is unstable "
       "at 0.5 ms)");
     v("saturate_effort", saturate_effort, "clamp commanded torques to the URDF effort limits");
+    v("effort_fraction", effort_fraction, "the effort limits applied are this fraction of the URDF's (or profile's)");
   }
   bool IsValid(std::string* why) const;
 };

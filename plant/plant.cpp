@@ -178,7 +178,7 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
   for (int bi : joint_bodies_) {
     const BodySpec& b = model_->bodies[bi];
     joint_forces_.push_back({-1, -1, b.lower, b.upper, b.damping});
-    effort_.push_back(params_.limits.saturate_effort ? b.effort : SimTK::Infinity);
+    effort_.push_back(params_.limits.saturate_effort ? b.effort * params_.limits.effort_fraction : SimTK::Infinity);
   }
 
   std::vector<ContactSphere> spheres;
@@ -588,7 +588,10 @@ int Plant::JointsInStop() const {
 
 bool HasFallen(const Plant& plant, double standing_height) {
   const Rpy rpy = plant.BaseRpy();
-  return plant.BasePose().p()[2] < 0.5 * standing_height || std::abs(rpy.roll) > 1 || std::abs(rpy.pitch) > 1;
+  const SimTK::Vec3 p = plant.BasePose().p();
+  double dhdx, dhdy;
+  const double ground = plant.Ground().Height(p[0], p[1], &dhdx, &dhdy);
+  return p[2] - ground < 0.5 * standing_height || std::abs(rpy.roll) > 1 || std::abs(rpy.pitch) > 1;
 }
 
 long Plant::NumSteps() const {

@@ -65,7 +65,7 @@ struct Rpy {
 
 class Plant;
 /// The fall test of trot runs and plant benchmarks: the trunk below half its standing height
-/// (`standing_height`, m, base origin above z = 0) or rolled or pitched beyond 1 rad.
+/// (`standing_height`, m, base origin above the ground under it) or rolled or pitched beyond 1 rad.
 bool HasFallen(const Plant& plant, double standing_height);
 
 class Plant {

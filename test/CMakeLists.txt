@@ -11,7 +11,7 @@ add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contai
 # checks shared by all of them, Cli.bad_numbers the numbers and unwritable outputs that must be
 # refused with one line naming the option, Cli.bad_input hostile files and values (huge, endless,
 # deeply nested, malformed).
-foreach(_cli info robot contact dynamics bench simulate learn fit table evaluate errors bad_numbers bad_input)
+foreach(_cli info robot contact dynamics bench simulate learn fit table evaluate stress errors bad_numbers bad_input)
   add_test(NAME Cli.${_cli}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
   set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)

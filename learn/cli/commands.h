@@ -13,4 +13,5 @@ void RegisterLearn(CLI::App& root);
 void RegisterFit(CLI::App& root);
 void RegisterTable(CLI::App& root);
 void RegisterEvaluate(CLI::App& root);
+void RegisterStress(CLI::App& root);
 }  // namespace gaitlab::cli
