@@ -4,7 +4,8 @@
 # Variables (gnuplot -e): outdir (where the PNG goes), title, reference (1: draw the RCF bars).
 if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) { set terminal pngcairo size 1100,520 font ',11' } else { set terminal png size 1100,520 }
 set output outdir.'/stress.png'
-set title title
+set title title noenhanced
+set termoption noenhanced
 set style data histograms
 set style histogram clustered gap 1
 set style fill solid 0.8 border -1
@@ -13,7 +14,7 @@ set yrange [0:1.05]
 set ylabel 'fraction of the range survived'
 set xtics rotate by -35 nomirror
 set grid ytics
-set key top right
+set key outside top center horizontal
 if (reference) {
   plot 'stress.dat' u 2:xtic(1) t 'policy' lc rgb '#1f77b4', '' u 3 t 'RCF default' lc rgb '#aaaaaa'
 } else {
