@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "lib/error.h"
@@ -12,24 +13,18 @@ namespace gaitlab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kPushDuration = 0.1;  // s
 constexpr double kStepAt = 1.0;        // m ahead of the start, plus up to a stride per seed
 
-// One run of `sc` at `level` for seed s (1-based): the parameters and options it changes.
-bool Survives(const std::shared_ptr<const RobotModel>& model, PlantParams plant, const TrotPolicy& policy,
-              const TrotParams& trot, double hip_height, const StressOptions& o, const StressScenario& sc,
-              double level, int s) {
-  TrotRunOptions run;
-  run.duration = o.duration;
-  run.settle_time = std::min(2.0, 0.5 * o.duration);
-  run.target_speed = o.speed;
-  run.seed = static_cast<uint64_t>(s);
-  RandomStream r(static_cast<uint64_t>(s), 0x73747273u /* "strs" */);
-  const double u = r.Uniform();
+}  // namespace
+
+void ApplyDisturbance(const std::string& n, double level, uint64_t seed, double u, double hip_height,
+                      const TrotPolicy& policy, PlantParams* plant_out, TrotRunOptions* run_out) {
+  PlantParams& plant = *plant_out;
+  TrotRunOptions& run = *run_out;
   const double stride = policy.wcpg.f > 0 ? 1.0 / policy.wcpg.f : 1.0;             // s
   const double stride_length = std::max(policy.wcpg.V, 0.05) * stride;               // m
-  const std::string& n = sc.name;
+  const int s = static_cast<int>(seed % 2147483647u);
   if (n == "push_lateral" || n == "push_forward") {
     run.push_time = run.settle_time + u * stride;
     run.push_duration = kPushDuration;
@@ -66,6 +61,21 @@ bool Survives(const std::shared_ptr<const RobotModel>& model, PlantParams plant,
   } else {
     throw Error("stress: unknown scenario '" + n + "'");
   }
+}
+
+namespace {
+
+// One run of `sc` at `level` for seed s (1-based).
+bool Survives(const std::shared_ptr<const RobotModel>& model, PlantParams plant, const TrotPolicy& policy,
+              const TrotParams& trot, double hip_height, const StressOptions& o, const StressScenario& sc,
+              double level, int s) {
+  TrotRunOptions run;
+  run.duration = o.duration;
+  run.settle_time = std::min(2.0, 0.5 * o.duration);
+  run.target_speed = o.speed;
+  run.seed = static_cast<uint64_t>(s);
+  RandomStream r(static_cast<uint64_t>(s), 0x73747273u /* "strs" */);
+  ApplyDisturbance(sc.name, level, static_cast<uint64_t>(s), r.Uniform(), hip_height, policy, &plant, &run);
   const TrotSummary sum = RunTrot(model, plant, policy, trot, run);
   return !sum.fell && sum.status == StepStatus::kOk;
 }
@@ -104,6 +114,57 @@ StressScore Bisect(const std::shared_ptr<const RobotModel>& model, const PlantPa
 }
 
 }  // namespace
+
+bool Randomization::Parse(const std::string& spec, Randomization* out, std::string* why) {
+  out->ranges.clear();
+  const std::vector<StressScenario> known = StressScenarios(1.0, 1.0);
+  size_t pos = 0;
+  int ground_kinds = 0;
+  while (pos < spec.size()) {
+    size_t end = spec.find(',', pos);
+    if (end == std::string::npos) end = spec.size();
+    const std::string item = spec.substr(pos, end - pos);
+    pos = end + 1;
+    const size_t eq = item.find('='), colon = item.find(':', eq == std::string::npos ? 0 : eq);
+    auto fail = [&](const std::string& m) {
+      if (why) *why = "learn.randomize: '" + item + "': " + m;
+      return false;
+    };
+    if (eq == std::string::npos || colon == std::string::npos) return fail("expected name=lo:hi");
+    Range r;
+    r.name = item.substr(0, eq);
+    if (std::none_of(known.begin(), known.end(), [&](const StressScenario& k) { return k.name == r.name; }))
+      return fail("unknown disturbance (the names of gaitlab stress --scenarios)");
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    const std::string lo = item.substr(eq + 1, colon - eq - 1), hi = item.substr(colon + 1);
+    r.lo = std::strtod(lo.c_str(), &e1);
+    r.hi = std::strtod(hi.c_str(), &e2);
+    if (lo.empty() || hi.empty() || *e1 || *e2 || !std::isfinite(r.lo) || !std::isfinite(r.hi) || r.lo > r.hi)
+      return fail("lo and hi must be finite numbers with lo <= hi");
+    const bool signed_level = r.name.rfind("push_", 0) == 0 || r.name.rfind("slope_", 0) == 0 || r.name.rfind("step_", 0) == 0;
+    const bool scale = r.name == "friction" || r.name == "ground_stiffness" || r.name == "torque_limit";
+    if (!signed_level && (scale ? r.lo <= 0 : r.lo < 0)) return fail(scale ? "lo must be > 0" : "lo must be >= 0");
+    if (r.name == "step_up" || r.name == "step_down" || r.name == "roughness") ++ground_kinds;
+    if (std::any_of(out->ranges.begin(), out->ranges.end(), [&](const Range& x) { return x.name == r.name; }))
+      return fail("given twice");
+    out->ranges.push_back(r);
+  }
+  if (ground_kinds > 1) {
+    if (why) *why = "learn.randomize: at most one of step_up, step_down, roughness (one ground kind per rollout)";
+    return false;
+  }
+  return true;
+}
+
+void Randomization::Apply(uint64_t seed, double hip_height, const TrotPolicy& policy, PlantParams* plant,
+                          TrotRunOptions* run) const {
+  RandomStream r(seed, 0x72616e64u /* "rand" */);
+  for (const Range& x : ranges) {
+    const double level = x.lo + (x.hi - x.lo) * r.Uniform();
+    ApplyDisturbance(x.name, level, seed, r.Uniform(), hip_height, policy, plant, run);
+  }
+}
 
 std::vector<StressScenario> StressScenarios(double mass, double h) {
   return {{"push_lateral", "N s", 0, 3.0 * mass, false},

@@ -49,6 +49,27 @@ struct StressScenario {
 /// The scenarios and their ranges for a robot of mass m (kg) and hip height h (m).
 std::vector<StressScenario> StressScenarios(double mass, double hip_height);
 
+/// Applies scenario `name` at `level` to one run: `seed` (>= 1) picks the rough ground's sample
+/// and the noise stream, u in [0, 1) the push's gait phase and the step's place. A negative
+/// level of a push pushes the other way; of slope_up, slopes down. Throws naming an unknown name.
+void ApplyDisturbance(const std::string& name, double level, uint64_t seed, double u, double hip_height,
+                      const TrotPolicy& policy, PlantParams* plant, TrotRunOptions* run);
+
+/// Domain randomisation for learning (learn.randomize): "name=lo:hi,name=lo:hi,..." over the
+/// scenario names; each randomised rollout draws every level uniformly in its range.
+struct Randomization {
+  struct Range {
+    std::string name;
+    double lo = 0, hi = 0;
+  };
+  std::vector<Range> ranges;
+  bool empty() const { return ranges.empty(); }
+  /// Parses SPEC; false with *why naming the culprit when it is not usable.
+  static bool Parse(const std::string& spec, Randomization* out, std::string* why);
+  /// The disturbances of the rollout with start seed `seed` (> 0), drawn from a stream keyed on it.
+  void Apply(uint64_t seed, double hip_height, const TrotPolicy& policy, PlantParams* plant, TrotRunOptions* run) const;
+};
+
 struct StressOptions {
   double speed = 1.0;       ///< m/s, the commanded and target speed
   double duration = 10.0;   ///< s per run

@@ -1,5 +1,7 @@
 #include "learn/trot_learner.h"
 
+#include "gait/robot_defaults.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,7 +11,9 @@
 #include <regex>
 #include <sstream>
 
+#include "gait/robot_defaults.h"
 #include "learn/cmaes.h"
+#include "learn/stress.h"
 #include "lib/dir_lock.h"
 #include "lib/error.h"
 #include "lib/format.h"
@@ -130,6 +134,7 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (!std::isfinite(start_noise) || start_noise < 0 || start_noise > 0.2)
     return Fail(why, "learn.start_noise must be in [0, 0.2] rad");
   if (snapshot_every < 1) return Fail(why, "learn.snapshot_every must be >= 1");
+  if (Randomization r; !Randomization::Parse(randomize, &r, why)) return false;
   if (!std::isfinite(validate) || validate < 0 || (validate > 0 && validate <= settle))
     return Fail(why, "learn.validate must be 0 or longer than learn.settle (s)");
   // Pi2Options::IsValid's reasons start with the field name, which is the same here.
@@ -307,6 +312,8 @@ TrotLearner::TrotLearner(std::shared_ptr<const RobotModel> model, PlantParams pl
   RequireValid(options_, "learn");
   RequireValid(trot_, "trot");
   space_ = TrotParameterSpace::ForPolicy(initial_, options_);
+  Randomization::Parse(options_.randomize, &randomization_, nullptr);
+  if (!randomization_.empty()) hip_height_ = DeriveDefaults(*model_, Legs(*model_)).measures.hip_height;
 }
 
 Json TrotLearner::Config() const {
@@ -332,7 +339,10 @@ TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed,
   TrotSummary s;
   TrotCostTerms t;
   try {
-    s = RunTrot(model_, plant_, space_.ToPolicy(theta), trot_, ro);
+    const TrotPolicy policy = space_.ToPolicy(theta);
+    PlantParams plant = plant_;
+    if (start_seed != 0 && !randomization_.empty()) randomization_.Apply(start_seed, hip_height_, policy, &plant, &ro);
+    s = RunTrot(model_, plant, policy, trot_, ro);
     t = TermsFromSummary(s, options_.speed, options_.episode, options_.settle, fallback);
     // A joint far outside its range (beyond the compliant stop) counts as a failure.
     if (!t.fell && s.joint_limit_fraction > 1.1) {

@@ -45,6 +45,7 @@
 #include "gait/trot_sim.h"
 #include "learn/cmaes.h"
 #include "learn/pi2.h"
+#include "learn/stress.h"
 #include "learn/trot_cost.h"
 #include "plant/params.h"
 
@@ -93,6 +94,7 @@ struct LearnOptions {
   int seed = 1;
   int snapshot_every = 10;
   double validate = 20.0;
+  std::string randomize;
   /// Not a parameter (not in the config group, nor in the checkpoint's settings): called in
   /// order after every update; the run stops after the update at which one returns kStop.
   std::vector<LearnCallback> callbacks;
@@ -124,6 +126,9 @@ struct LearnOptions {
     v("seed", seed, "random seed of the exploration and the start perturbations");
     v("snapshot_every", snapshot_every, "impedance profiles kept every this-many updates");
     v("validate", validate, "s, final check runs of the learned and the initial policy (0: none)");
+    v("randomize", randomize,
+      "disturbances of each exploration rollout, drawn from (seed, update, rollout): name=lo:hi,... over the "
+      "gaitlab stress scenarios (e.g. push_lateral=-40:40,roughness=0:0.01); the noiseless rollout stays undisturbed");
   }
   /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
@@ -205,6 +210,8 @@ class TrotLearner {
   TrotPolicy initial_;
   LearnOptions options_;
   TrotParameterSpace space_;
+  Randomization randomization_;  ///< learn.randomize, parsed
+  double hip_height_ = 0;        ///< m, for the disturbances' ranges (when randomised)
 };
 
 /// learn.json's "validation": the `options.validate` s runs of the learned and the initial policy

@@ -30,6 +30,8 @@ void RegisterLearn(CLI::App& root) {
   cmd->add_option("--seed", args->learn.seed, "random seed (learn.seed), >= 0")
       ->capture_default_str()
       ->check(CLI::Range(0, std::numeric_limits<int>::max()));
+  cmd->add_option("--randomize", args->learn.randomize,
+                  "disturb each exploration rollout: name=lo:hi,... over the gaitlab stress scenarios (learn.randomize)");
   cmd->add_option("--groups", args->learn.groups,
                   "parameter groups learned: wcpg, gains or wcpg,gains (learn.groups); the others are held at the "
                   "initial policy")

@@ -14,7 +14,7 @@ namespace gaitlab::cli {
 
 void RegisterTable(CLI::App& root) {
   struct Args : RobotArgs {
-    std::string speeds, out = "gait_table_out", groups = LearnOptions().groups;
+    std::string speeds, out = "gait_table_out", groups = LearnOptions().groups, randomize;
     bool resume = false, quiet = false;
     int threads = 0, replicates = 1;
   };
@@ -25,6 +25,8 @@ void RegisterTable(CLI::App& root) {
   cmd->add_option("--speeds", args->speeds, "speeds to learn: FIRST:LAST:STEP or a comma list (m/s); default: 8 round steps up to Froude number 0.7 "
                   "(HyQ: 0.25:2.0:0.25; `gaitlab info` prints a robot's)");
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
+  cmd->add_option("--randomize", args->randomize,
+                  "disturb each exploration rollout: name=lo:hi,... over the gaitlab stress scenarios (learn.randomize)");
   cmd->add_option("--groups", args->groups,
                   "parameter groups learned: wcpg, gains or wcpg,gains (learn.groups); the others are held at the "
                   "initial policy")
@@ -46,6 +48,7 @@ void RegisterTable(CLI::App& root) {
     job.out_dir = args->out;
     job.resume = args->resume;
     job.learn.groups = args->groups;
+    job.learn.randomize = args->randomize;
     job.threads = args->threads;
     job.replicates = args->replicates;
     job.progress = !args->quiet;

@@ -402,6 +402,32 @@ TEST(TrotLearner, AFinishedRunExtendedToMoreUpdatesIsTheLongerRun) {
       {"checkpoint.json", "done 5 updates", "learn.updates = 2"});
 }
 
+// learn.randomize: every exploration rollout draws its disturbances from (seed, update, rollout),
+// so the run is the same at 1 and 2 threads, and it differs from the undisturbed run while the
+// noiseless rollout of update 0 (undisturbed) is the same. Bad specs are refused naming them.
+TEST(TrotLearner, RandomizedRolloutsAreReproducibleAndDisturbed) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 2;
+  const LearnResult plain = TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o).Run(TempDir("rnd0"), false, 2, false);
+  o.randomize = "push_lateral=-40:40,roughness=0:0.01,friction=0.6:1";
+  const LearnResult a = TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o).Run(TempDir("rnd1"), false, 1, false);
+  const LearnResult b = TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o).Run(TempDir("rnd2"), false, 2, false);
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
+    EXPECT_EQ(a.curve[i].best_rollout_cost, b.curve[i].best_rollout_cost) << i;
+  }
+  EXPECT_EQ(a.curve[0].cost.total, plain.curve[0].cost.total);           // the mean's rollout: undisturbed
+  EXPECT_NE(a.curve[0].best_rollout_cost, plain.curve[0].best_rollout_cost);  // the samples: disturbed
+  for (const char* bad : {"lava=0:1", "push_lateral=1", "roughness=-0.1:0.1", "friction=0:1",
+                                 "step_up=0:0.1,roughness=0:0.01", "latency=5:1"}) {
+    LearnOptions x = SmokeOptions();
+    x.randomize = bad;
+    test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), x); },
+                                 {"learn.randomize"});
+  }
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
