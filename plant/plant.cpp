@@ -434,13 +434,16 @@ bool Plant::TouchingDown() {
     const ContactSphere& sp = contact_->Sphere(f);
     const SimTK::MobilizedBody& b = matter_.getMobilizedBody(sp.body);
     const Vec3 p_GS = b.findStationLocationInGround(s, sp.p_BS);
-    const double clearance = contact_->HeightAbove(p_GS) - sp.radius;
+    double height;
+    SimTK::UnitVec3 n;
+    contact_->Ground().Below(p_GS, &height, &n);
+    const double clearance = height - sp.radius;
     if (clearance <= 0) {
       if (std::isnan(touch_time_[f])) touch_time_[f] = s.getTime();
       out = out || s.getTime() - touch_time_[f] < params_.sim.touchdown_time;
     } else {
       touch_time_[f] = SimTK::NaN;
-      const double approach = -(~contact_->NormalBelow(p_GS) * b.findStationVelocityInGround(s, sp.p_BS));
+      const double approach = -(~n * b.findStationVelocityInGround(s, sp.p_BS));
       out = out || clearance < approach * params_.sim.control_period;
     }
   }

@@ -44,11 +44,11 @@ double SmoothStep(double u, double* d) {
 class PlaneTerrain : public Terrain {
  public:
   explicit PlaneTerrain(const GroundParams& g)
-      : g_(g), n_(Vec3(-std::sin(g.slope), 0, std::cos(g.slope))), p0_(0, 0, g.height) {}
+      : g_(g), tan_slope_(std::tan(g.slope)), n_(Vec3(-std::sin(g.slope), 0, std::cos(g.slope))), p0_(0, 0, g.height) {}
   double Height(double x, double, double* dhdx, double* dhdy) const override {
-    *dhdx = std::tan(g_.slope);
+    *dhdx = tan_slope_;
     *dhdy = 0;
-    return g_.height + x * std::tan(g_.slope);
+    return g_.height + x * tan_slope_;
   }
   void Below(const Vec3& p, double* distance, SimTK::UnitVec3* normal) const override {
     *distance = ~n_ * (p - p0_);
@@ -63,6 +63,7 @@ class PlaneTerrain : public Terrain {
 
  private:
   GroundParams g_;
+  double tan_slope_;  // Height() runs every control tick (the measurement, the fall test)
   SimTK::UnitVec3 n_;
   Vec3 p0_;
 };

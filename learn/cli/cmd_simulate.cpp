@@ -47,12 +47,8 @@ void RegisterSimulate(CLI::App& root) {
             "--params and --table are mutually exclusive (a policy file or a gait table)");
     if (!args->params_file.empty()) policy = TrotPolicy::Load(args->params_file, policy);
     if (!args->table_file.empty()) policy = PolicyFromTable(args->table_file, args->speed);
-    TrotParams trot = defaults.trot;
-    ConfigSet set;
-    set.Bind("trot", &trot);
-    set.Bind("wcpg", &policy.wcpg);
-    set.Bind("gains", &policy.gains);
-    const PlantParams params = args->LoadParams(&set, defaults.plant);
+    TrotParams trot;
+    const PlantParams params = args->LoadTrotParams(defaults, &policy, &trot);
     TrotRunOptions opt;
     opt.duration = args->duration;
     opt.target_speed = args->speed;

@@ -90,12 +90,8 @@ void RegisterStress(CLI::App& root) {
     if (!args->table_file.empty()) policy = PolicyFromTable(args->table_file, args->speed), name = args->table_file;
     if (!args->model_file.empty())
       policy = SpeedModel::Load(args->model_file).Predict(args->speed), name = args->model_file + " (generalised)";
-    TrotParams trot = defaults.trot;
-    ConfigSet set;
-    set.Bind("trot", &trot);
-    set.Bind("wcpg", &policy.wcpg);
-    set.Bind("gains", &policy.gains);
-    const PlantParams params = args->LoadParams(&set, defaults.plant);
+    TrotParams trot;
+    const PlantParams params = args->LoadTrotParams(defaults, &policy, &trot);
     StressOptions o = args->o;
     o.speed = args->speed;
     o.scenarios = args->scenarios;

@@ -113,6 +113,15 @@ void RobotArgs::Bind(ConfigSet* set, PlantParams* p) const {
   set->Bind("sim", &p->sim);
 }
 
+PlantParams RobotArgs::LoadTrotParams(const RobotDefaults& defaults, TrotPolicy* policy, TrotParams* trot) const {
+  *trot = defaults.trot;
+  ConfigSet set;
+  set.Bind("trot", trot);
+  set.Bind("wcpg", &policy->wcpg);
+  set.Bind("gains", &policy->gains);
+  return LoadParams(&set, defaults.plant);
+}
+
 PlantParams RobotArgs::LoadParams(ConfigSet* extra, const PlantParams& base) const {
   PlantParams p = base;
   ConfigSet local;

@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gait/robot_defaults.h"
+#include "gait/trot_policy.h"
 #include "lib/config.h"
 #include "plant/params.h"
 #include "plant/robot_model.h"
@@ -49,6 +51,9 @@ struct RobotArgs {
   /// profile override of a known group that this subcommand does not bind (e.g. trot.* in
   /// `info`) is skipped.
   PlantParams LoadParams(ConfigSet* extra = nullptr, const PlantParams& base = PlantParams()) const;
+  /// LoadParams for a trot run: the robot's derived plant defaults, with trot.* bound to *trot
+  /// (set to the derived trot defaults first) and wcpg.*/gains.* to *policy.
+  PlantParams LoadTrotParams(const RobotDefaults& defaults, TrotPolicy* policy, TrotParams* trot) const;
   void Bind(ConfigSet* set, PlantParams* p) const;
 };
 
