@@ -1,3 +1,29 @@
 # learn: PI2, costs, rollouts, Ceres speed generalisation, gait tables.
 gaitlab_module(learn gaitlab_gait Ceres::ceres Threads::Threads)
 add_subdirectory(cli)
+
+# The replay page (learn/replay.h): its template and script, and three.js with the controls and
+# loaders it inlines, are carried in the binary (assembled in with .incbin). three.js comes from
+# Debian's libjs-three (scripts/setup.sh installs it); without it, pages are refused with one line.
+set(_replay_assets ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.html ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.js)
+set(_replay_defs GAITLAB_REPLAY_HTML="${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.html"
+                 GAITLAB_REPLAY_JS="${CMAKE_CURRENT_SOURCE_DIR}/replay/replay.js")
+find_path(GAITLAB_THREE_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+set(_three_files three.min.js examples/js/controls/OrbitControls.js examples/js/loaders/STLLoader.js
+                 examples/js/loaders/TGALoader.js examples/js/loaders/ColladaLoader.js)
+set(_three_ok ${GAITLAB_THREE_DIR})
+foreach(_f ${_three_files})
+  if(NOT GAITLAB_THREE_DIR OR NOT EXISTS "${GAITLAB_THREE_DIR}/${_f}")
+    set(_three_ok "")
+  else()
+    list(APPEND _replay_assets "${GAITLAB_THREE_DIR}/${_f}")
+  endif()
+endforeach()
+if(_three_ok)
+  message(STATUS "gaitlab: three.js found in ${GAITLAB_THREE_DIR}: replay pages enabled")
+  list(APPEND _replay_defs GAITLAB_THREE_DIR="${GAITLAB_THREE_DIR}")
+else()
+  message(STATUS "gaitlab: three.js not found (Debian libjs-three; scripts/setup.sh installs it): no replay pages")
+endif()
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp PROPERTIES
+  COMPILE_DEFINITIONS "${_replay_defs}" OBJECT_DEPENDS "${_replay_assets}")

@@ -63,6 +63,17 @@ void ApplyDisturbance(const std::string& n, double level, uint64_t seed, double 
   }
 }
 
+void PrepareStressRun(const StressScenario& sc, double level, int s, const StressOptions& o, double hip_height,
+                      const TrotPolicy& policy, PlantParams* plant, TrotRunOptions* run) {
+  *run = TrotRunOptions();
+  run->duration = o.duration;
+  run->settle_time = std::min(2.0, 0.5 * o.duration);
+  run->target_speed = o.speed;
+  run->seed = static_cast<uint64_t>(s);
+  RandomStream r(static_cast<uint64_t>(s), 0x73747273u /* "strs" */);
+  ApplyDisturbance(sc.name, level, static_cast<uint64_t>(s), r.Uniform(), hip_height, policy, plant, run);
+}
+
 namespace {
 
 // One run of `sc` at `level` for seed s (1-based).
@@ -70,12 +81,7 @@ bool Survives(const std::shared_ptr<const RobotModel>& model, PlantParams plant,
               const TrotParams& trot, double hip_height, const StressOptions& o, const StressScenario& sc,
               double level, int s) {
   TrotRunOptions run;
-  run.duration = o.duration;
-  run.settle_time = std::min(2.0, 0.5 * o.duration);
-  run.target_speed = o.speed;
-  run.seed = static_cast<uint64_t>(s);
-  RandomStream r(static_cast<uint64_t>(s), 0x73747273u /* "strs" */);
-  ApplyDisturbance(sc.name, level, static_cast<uint64_t>(s), r.Uniform(), hip_height, policy, &plant, &run);
+  PrepareStressRun(sc, level, s, o, hip_height, policy, &plant, &run);
   const TrotSummary sum = RunTrot(model, plant, policy, trot, run);
   return !sum.fell && sum.status == StepStatus::kOk;
 }
@@ -88,7 +94,10 @@ StressScore Bisect(const std::shared_ptr<const RobotModel>& model, const PlantPa
   auto all_survive = [&](double level) {
     for (int s = 1; s <= o.seeds; ++s) {
       ++out.runs;
-      if (!Survives(model, plant, policy, trot, hip_height, o, sc, level, s)) return false;
+      if (!Survives(model, plant, policy, trot, hip_height, o, sc, level, s)) {
+        out.failed_seed = s;  // `failed` only ever moves to a level that just failed
+        return false;
+      }
     }
     return true;
   };
@@ -221,6 +230,7 @@ Json StressToJson(const StressReport& r) {
                       {"unit", s.scenario.unit},
                       {"level", s.level},
                       {"failed_at", JsonFiniteOrNull(s.failed)},
+                      {"failed_seed", s.failed_seed},
                       {"range", {s.scenario.easy, s.scenario.hard}},
                       {"fails_undisturbed", s.fails_undisturbed},
                       {"survives_range", s.survives_range},

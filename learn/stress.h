@@ -84,6 +84,7 @@ struct StressScore {
   double level = 0;         ///< the hardest level every seed survived (the easy end if none)
   double failed = 0;        ///< the easiest level at which a seed fell (NaN if none did)
   bool fails_undisturbed = false, survives_range = false;
+  int failed_seed = 0;      ///< the seed (>= 1) that fell at `failed` (0 if none did)
   int runs = 0;
 };
 
@@ -91,6 +92,11 @@ struct StressReport {
   TrotSummary nominal;      ///< the undisturbed run (seed 0)
   std::vector<StressScore> scores;
 };
+
+/// The run of scenario `sc` at `level` for seed s (>= 1) as the suite makes it: *plant and *run
+/// are set (from the undisturbed `plant` and options `o`) to what that run uses.
+void PrepareStressRun(const StressScenario& sc, double level, int s, const StressOptions& o, double hip_height,
+                      const TrotPolicy& policy, PlantParams* plant, TrotRunOptions* run);
 
 /// The stress suite of one policy. Deterministic for the seeds, at any thread count; runs the
 /// scenarios in parallel (each bisection is sequential).

@@ -1,12 +1,16 @@
 // The table job: per-speed learning, the speed-model fit, the gait table and its plots.
 #include "learn/table_job.h"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 
 #include "learn/gait_table.h"
+#include "learn/report.h"
 #include "learn/speed_list.h"
 #include "lib/io.h"
+#include "lib/format.h"
 #include "lib/json.h"
 
 namespace gaitlab {
@@ -38,7 +42,9 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
   // The one call of the learner (constructor, Run, outputs).
   const TrotLearner learner(model, plant, trot, DefaultTrotPolicy(*model, legs, v), lo);
   const LearnResult r = learner.Run(dir, resume, o.threads, o.progress);
-  WriteLearnOutputs(dir, r, learner.space(), lo, model->name);
+  const auto pngs = WriteLearnOutputs(dir, r, learner.space(), lo, model->name);
+  WriteReport(dir + "/report.html", learner, r.policy,
+              LearnReportContent(r, pngs, model->name + " learning at " + FormatNumber(v, 3) + " m/s"));
 
   TableSpeedRecord rec;
   rec.speed = v;
@@ -76,6 +82,35 @@ TableSpeedRecord KeepSpeed(double v, int seed, const std::string& dir, LearnedPo
   learned->source = policy;
   learned->policy.FromJsonValue(pj, policy);
   return rec;
+}
+
+// OUT/report.html: the table's plots and per-speed figures, links to each speed's report, and the
+// replay of the validation run of the policy learned at the middle speed.
+void WriteTableReport(std::shared_ptr<const RobotModel> model, const PlantParams& plant, const TrotParams& trot,
+                      const TableJobOptions& o, const TableJobSummary& s, const std::vector<LearnedPolicy>& policies) {
+  const size_t mid = (o.speeds.size() / 2) * static_cast<size_t>(o.replicates);
+  LearnOptions lo = o.learn;
+  lo.speed = policies[mid].speed;
+  lo.seed = o.learn.seed;
+  const TrotLearner learner(model, plant, trot, DefaultTrotPolicy(*model, Legs(*model), lo.speed), lo);
+  ReportContent c;
+  c.title = model->name + " gait table, " + std::to_string(o.speeds.size()) + " speeds";
+  std::vector<std::string> pngs;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(o.out_dir + "/plots", ec))
+    if (e.path().extension() == ".png") pngs.push_back(e.path().string());
+  std::sort(pngs.begin(), pngs.end());
+  c.images = pngs;
+  Json rows = Json::object();
+  for (const TableSpeedRecord& r : s.speeds) {
+    const std::string rel = std::filesystem::path(r.dir).lexically_relative(o.out_dir).string();
+    const std::string name = FormatNumber(r.speed, 3) + " m/s" + (o.replicates > 1 ? " seed " + std::to_string(r.seed) : "");
+    rows[name] = Json{{"initial cost", r.initial_cost}, {"final cost", r.final_cost},
+                           {"reduction", r.cost_reduction}};
+    c.links.emplace_back(name, rel + "/report.html");
+  }
+  c.tables.emplace_back("Learning per speed (noiseless totals)", rows);
+  WriteReport(o.out_dir + "/report.html", learner, policies[mid].policy, c);
 }
 
 }  // namespace
@@ -179,6 +214,7 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
   sm.Save(o.out_dir + "/model.json");
   WriteGaitTable(sm, o.out_dir + "/gait_table.json", o.out_dir + "/gait_table.csv");
   s.plots = PlotGaitTable(GaitTableJson(sm), o.out_dir + "/plots");
+  WriteTableReport(model, plant, trot, o, s, policies);
   s.fit = sm.Summary();
   for (const TableSpeedRecord& r : s.speeds) s.learning_wall_time += r.wall_time;
   s.session_wall_time = SecondsSince(t0);

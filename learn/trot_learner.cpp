@@ -572,15 +572,19 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
   return row;
 }
 
-void TrotLearner::Validate(int threads, LearnResult* result) const {
-  // Final check: `validate` s of the learned and of the initial policy, from exact starts.
+TrotSummary TrotLearner::ValidationRun(const TrotPolicy& policy, const TrotObserver& observer, double duration) const {
   TrotRunOptions ro;
-  ro.duration = options_.validate;
+  ro.duration = duration > 0 ? duration : options_.validate;
   ro.settle_time = options_.settle;
   ro.target_speed = options_.speed;
+  return RunTrot(model_, plant_, policy, trot_, ro, observer);
+}
+
+void TrotLearner::Validate(int threads, LearnResult* result) const {
+  // Final check: `validate` s of the learned and of the initial policy, from exact starts.
   const TrotPolicy policies[2] = {result->policy, initial_};
   TrotSummary out[2];
-  ParallelFor(2, threads, [&](int i, int) { out[i] = RunTrot(model_, plant_, policies[i], trot_, ro); });
+  ParallelFor(2, threads, [&](int i, int) { out[i] = ValidationRun(policies[i]); });
   result->learned_validation = out[0];
   result->initial_validation = out[1];
 }

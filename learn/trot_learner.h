@@ -197,6 +197,13 @@ class TrotLearner {
                    const TrotCostTerms* fallback, TrotSummary* summary = nullptr) const;
 
   const TrotParameterSpace& space() const { return space_; }
+  /// The validation run of `policy` as Run() makes it (`validate` s from an exact start, or
+  /// `duration` s when that is > 0), with an observer (e.g. a replay recorder): the same run, so
+  /// the same figures, as the result's.
+  TrotSummary ValidationRun(const TrotPolicy& policy, const TrotObserver& observer = {}, double duration = -1) const;
+  std::shared_ptr<const RobotModel> model() const { return model_; }
+  const PlantParams& plant() const { return plant_; }
+  const LearnOptions& options() const { return options_; }
   /// Everything that must match for a resume, as JSON.
   Json Config() const;
 

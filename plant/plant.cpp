@@ -615,6 +615,11 @@ Transform Plant::BasePose() const {
   return Body(0).getBodyTransform(State());
 }
 
+Transform Plant::BodyPose(int body_index) const {
+  system_.realize(State(), Stage::Position);
+  return Body(body_index).getBodyTransform(State());
+}
+
 SpatialVec Plant::BaseVelocity() const {
   system_.realize(State(), Stage::Velocity);
   return Body(0).getBodyVelocity(State());

@@ -124,6 +124,8 @@ class Plant {
 
   // ---- queries (current state) ----
   SimTK::Transform BasePose() const;
+  /// X_GB of body `body_index` (RobotModel::bodies order; 0 = the base).
+  SimTK::Transform BodyPose(int body_index) const;
   SimTK::SpatialVec BaseVelocity() const;  ///< (angular, linear) in G
   Rpy BaseRpy() const;
   SimTK::Vector JointPositions() const;

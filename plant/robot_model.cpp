@@ -1,8 +1,8 @@
 #include "plant/robot_model.h"
 
 #include "lib/io.h"
+#include "plant/urdf_text.h"
 
-#include <console_bridge/console.h>
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstring>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -62,19 +61,6 @@ std::pair<int, SimTK::Transform> RobotModel::LinkFrame(const std::string& link) 
 }
 
 namespace {
-
-// urdfdom reports problems through console_bridge; collect them so that the error we throw
-// carries urdfdom's own words (which usually name the link or joint).
-class CollectingHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {  // warnings (e.g. undefined materials) are fine
-      if (!messages.empty()) messages += "; ";
-      messages += text;
-    }
-  }
-  std::string messages;  ///< error-level messages only
-};
 
 struct XmlJoint {
   std::string name, type, parent, child;
@@ -299,13 +285,6 @@ void CheckPose(const urdf::Pose& p, const std::string& who) {
   }
 }
 
-SimTK::Transform ToTransform(const urdf::Pose& p) {
-  double x, y, z, w;
-  p.rotation.getQuaternion(x, y, z, w);
-  return SimTK::Transform(SimTK::Rotation(SimTK::Quaternion(w, x, y, z)),
-                          SimTK::Vec3(p.position.x, p.position.y, p.position.z));
-}
-
 struct MassAccumulator {  // all about the body origin, in the body frame
   double m = 0;
   SimTK::Vec3 first_moment{0};
@@ -389,19 +368,11 @@ RobotModel ParseUrdf(const std::string& xml, const std::string& src, const Model
   std::map<std::string, double> home;
   const std::vector<XmlJoint> file_joints = ScanXml(xml, src, &home);
 
-  urdf::ModelInterfaceSharedPtr urdf;
-  {
-    static std::mutex mutex;  // console_bridge's handler is process-global
-    std::lock_guard<std::mutex> lock(mutex);
-    CollectingHandler handler;
-    console_bridge::useOutputHandler(&handler);
-    urdf = urdf::parseURDF(xml);
-    console_bridge::restorePreviousOutputHandler();
-    // urdfdom logs some errors (e.g. an unparsable <inertial>) and still returns a model with the
-    // value replaced by 0: any error-level message is an error here.
-    if (!urdf || !handler.messages.empty())
-      throw Error(src + ": " + (handler.messages.empty() ? "not a valid URDF" : handler.messages));
-  }
+  // urdfdom logs some errors (e.g. an unparsable <inertial>) and still returns a model with the
+  // value replaced by 0: any error-level message is an error here.
+  std::string messages;
+  const urdf::ModelInterfaceSharedPtr urdf = ParseUrdfText(xml, &messages);
+  if (!urdf || !messages.empty()) throw Error(src + ": " + (messages.empty() ? "not a valid URDF" : messages));
 
   RobotModel model;
   model.name = urdf->getName();

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages gaitlab needs (only those missing). Needs root or sudo.
 # usage: scripts/setup.sh [--with OPTIONAL[,OPTIONAL...]]
+#   libjs-three (three.js) is inlined into the 3-D replay pages; chromium runs the browser test of
+#   those pages (headless, offline). Neither is needed to build or to pass the rest of the suite.
 #   optional components (built only when found; nothing else needs them):
 #     mujoco  libmujoco-dev: `gaitlab bench --compare mujoco` and the MuJoCo cross-check tests
 set -euo pipefail
@@ -28,6 +30,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libyaml-cpp-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3
+  libjs-three chromium
   clang libclang-rt-dev
   "${extra[@]}"
 )

@@ -11,10 +11,10 @@ add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contai
 # checks shared by all of them, Cli.bad_numbers the numbers and unwritable outputs that must be
 # refused with one line naming the option, Cli.bad_input hostile files and values (huge, endless,
 # deeply nested, malformed).
-foreach(_cli info robot contact dynamics bench simulate learn fit table evaluate stress errors bad_numbers bad_input)
+foreach(_cli info robot contact dynamics bench simulate replay learn fit table evaluate stress errors bad_numbers bad_input)
   add_test(NAME Cli.${_cli}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300)
+  set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
 
 # Known limitations and exploratory programs: built, never run by ctest.
@@ -30,3 +30,11 @@ if(GAITLAB_BUILD_BENCH)
     message(STATUS "Google Benchmark not found: test/bench not built (Debian: libbenchmark-dev)")
   endif()
 endif()
+
+# The 3-D replay pages in headless Chromium (test/browser/): skipped (exit 77) without Chromium
+# or without three.js in the build.
+foreach(_case hyq anymal_b solo12 csv stress learn table mesh)
+  add_test(NAME Browser.${_case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/browser_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR} ${_case})
+  set_tests_properties(Browser.${_case} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()

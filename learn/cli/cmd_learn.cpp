@@ -5,6 +5,8 @@
 
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
+#include "learn/report.h"
+#include "lib/format.h"
 #include "gait/robot_defaults.h"
 #include "learn/trot_learner.h"
 
@@ -44,7 +46,7 @@ void RegisterLearn(CLI::App& root) {
   cmd->add_flag("--quiet", args->quiet, "no progress bar");
   cmd->footer("Parameter groups for --config/--set: learn, contact, ground, limits, sim, trot, wcpg, gains "
               "(wcpg/gains: the initial policy).  Outputs in --out: policy.json, learning_curve.csv, "
-              "impedance.csv, learn.json, checkpoint.json, learning_curve.png, impedance.png.");
+              "impedance.csv, learn.json, checkpoint.json, learning_curve.png, impedance.png, report.html.");
   cmd->callback([args, episode] {
     auto model = args->LoadModel();
     const Legs legs(*model);
@@ -65,6 +67,9 @@ void RegisterLearn(CLI::App& root) {
     TrotLearner learner(model, params, trot, initial, learn);
     const LearnResult r = learner.Run(args->out, args->resume, args->threads, !args->quiet);
     const auto pngs = WriteLearnOutputs(args->out, r, learner.space(), learn, model->name);
+    const bool report = WriteReport(args->out + "/report.html", learner, r.policy,
+                                    LearnReportContent(r, pngs, model->name + " learning at " +
+                                                                    FormatNumber(learn.speed, 3) + " m/s"));
     const TrotCost& c0 = r.curve.front().cost;
     const TrotCost& c1 = r.curve.back().cost;
     Json j{{"out", args->out},
@@ -74,6 +79,7 @@ void RegisterLearn(CLI::App& root) {
            {"cost_reduction", 1 - c1.total / c0.total},
            {"rollouts_per_second", r.rollouts_per_second},
            {"resumed_from", r.resumed_from}};
+    if (report) j["report"] = args->out + "/report.html";
     if (learn.validate > 0) {
       j["learned"] = SummaryToJson(r.learned_validation);
       j["initial"] = SummaryToJson(r.initial_validation);
@@ -89,8 +95,9 @@ void RegisterLearn(CLI::App& root) {
                     learn.validate, s.mean_speed, 100 * s.speed_error, s.cot, s.fell ? "FELL" : "no fall");
       }
     }
-    std::printf("  wrote %s/{policy.json,learning_curve.csv,impedance.csv,learn.json}%s\n", args->out.c_str(),
-                pngs.empty() ? " (no plots: gnuplot missing)" : " and the PNG plots");
+    std::printf("  wrote %s/{policy.json,learning_curve.csv,impedance.csv,learn.json}%s%s\n", args->out.c_str(),
+                pngs.empty() ? " (no plots: gnuplot missing)" : " and the PNG plots",
+                report ? ", report.html (replay of the validation run)" : " (no report.html: no three.js in this build)");
   });
 }
 

@@ -10,6 +10,9 @@
 #include "gait/robot_defaults.h"
 #include "gait/trot_sim.h"
 #include "learn/gait_table.h"
+#include "learn/replay.h"
+#include "lib/atomic_file.h"
+#include "lib/format.h"
 #include "plant/terrain.h"
 
 namespace gaitlab::cli {
@@ -17,7 +20,7 @@ namespace gaitlab::cli {
 void RegisterSimulate(CLI::App& root) {
   struct Args : RobotArgs {
     double speed = 1.0, duration = 10.0, froude = -1;
-    std::string params_file, table_file, out;
+    std::string params_file, table_file, out, html;
     uint64_t seed = 0;
     std::vector<double> push;
   };
@@ -33,6 +36,7 @@ void RegisterSimulate(CLI::App& root) {
   cmd->add_option("--seed", args->seed, "0 = exact start; otherwise a small random joint perturbation")
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{std::numeric_limits<std::int64_t>::max()}));
   cmd->add_option("--out", args->out, "trajectory CSV");
+  cmd->add_option("--html", args->html, "3-D replay page of the run (one self-contained HTML file)");
   cmd->add_option("--push", args->push, "T,Fx,Fy,DUR: push the trunk with (Fx,Fy) N from T s for DUR s")
       ->delimiter(',')->expected(4);
   cmd->footer("Parameter groups for --config/--set: contact, ground, limits, sim, trot, wcpg, gains.");
@@ -61,13 +65,28 @@ void RegisterSimulate(CLI::App& root) {
       for (double v : args->push) Require(std::isfinite(v), "--push: T, Fx, Fy and DUR must be finite numbers");
       Require(opt.push_time >= 0 && opt.push_duration > 0, "--push: T must be >= 0 s and DUR > 0 s");
     }
-    const TrotSummary s = RunTrot(model, params, policy, trot, opt);
+    Require(args->html.empty() || ReplayPagesAvailable(),
+            "--html: this build has no three.js (Debian libjs-three: scripts/setup.sh installs it; then rebuild)");
+    std::unique_ptr<ReplayRecorder> replay;
+    std::unique_ptr<AtomicFileWriter> html_file;
+    TrotObserver observer;
+    if (!args->html.empty()) {
+      html_file = std::make_unique<AtomicFileWriter>(args->html);  // refuses an unwritable path before the run
+      replay = std::make_unique<ReplayRecorder>(model, params, args->duration);
+      observer = [&replay](const Plant& plant, const TrotController& ctrl) { replay->Add(TickOf(plant, ctrl)); };
+    }
+    const TrotSummary s = RunTrot(model, params, policy, trot, opt, observer);
     Json j = SummaryToJson(s);
     j["robot"] = model->name;
     j["speed"] = args->speed;
     j["froude"] = defaults.Froude(args->speed);
     const std::string ground = MakeTerrain(params.ground)->Describe();
     j["ground"] = ground;
+    if (replay) {
+      replay->SetText(model->name + " trot at " + FormatNumber(args->speed, 3) + " m/s", j);
+      html_file->Stream() << replay->Page();
+      html_file->Commit();
+    }
     if (args->json) return PrintJson(j);
     std::printf("%s trot at %.2f m/s for %.1f s: mean speed %.3f m/s (error %.1f%%), CoT %.3f, max roll %.3f, "
                 "max pitch %.3f rad, %s, %.1fx real time\n"

@@ -9,6 +9,7 @@
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
 #include "learn/gait_table.h"
+#include "learn/replay.h"
 #include "learn/speed_model.h"
 #include "learn/stress.h"
 #include "lib/atomic_file.h"
@@ -54,7 +55,7 @@ double Reach(const StressScore& s) {
 void RegisterStress(CLI::App& root) {
   struct Args : RobotArgs {
     double speed = 1.0;
-    std::string params_file, table_file, model_file, out;
+    std::string params_file, table_file, model_file, out, html_dir;
     std::vector<std::string> scenarios;
     StressOptions o;
     bool reference = false;
@@ -75,6 +76,9 @@ void RegisterStress(CLI::App& root) {
   cmd->add_option("--duration", args->o.duration, "s per run")->capture_default_str()->check(CLI::Range(0.5, 1e4));
   cmd->add_option("--threads", args->o.threads, "threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1024));
   cmd->add_flag("--reference", args->reference, "also run the RCF default policy; the PNG shows both");
+  cmd->add_option("--html-dir", args->html_dir,
+                  "folder for a 3-D replay page of each scenario's failure (SCENARIO.html: the seed that fell at "
+                  "the easiest level that failed)");
   cmd->add_option("--out", args->out, "folder for stress.json, stress.md, stress.dat and stress.png");
   cmd->footer("Parameter groups for --config/--set: contact, ground, limits, sim, trot, wcpg, gains.");
   cmd->callback([args] {
@@ -108,6 +112,34 @@ void RegisterStress(CLI::App& root) {
     if (args->reference) {
       ref = std::make_unique<StressReport>(RunStress(model, params, rcf, trot, mass, h, o));
       j["reference"] = StressToJson(*ref);
+    }
+    if (!args->html_dir.empty()) {
+      Require(ReplayPagesAvailable(), "--html-dir: this build has no three.js (Debian libjs-three: scripts/setup.sh "
+                                      "installs it; then rebuild)");
+      MakeDirectories(args->html_dir);
+      Json pages = Json::object();
+      for (const StressScore& sc : rep.scores) {
+        if (sc.failed_seed == 0) continue;
+        PlantParams p = params;
+        TrotRunOptions run;
+        PrepareStressRun(sc.scenario, sc.failed, sc.failed_seed, o, h, policy, &p, &run);
+        ReplayRecorder replay(model, p, run.duration);
+        const TrotSummary s = RunTrot(model, p, policy, trot, run, [&replay](const Plant& plant, const TrotController& c) {
+          replay.Add(TickOf(plant, c));
+        });
+        Json summary = SummaryToJson(s);
+        summary["scenario"] = sc.scenario.name;
+        summary["level"] = sc.failed;
+        summary["unit"] = sc.scenario.unit;
+        summary["seed"] = sc.failed_seed;
+        replay.SetText(model->name + ": " + sc.scenario.name + " " + FormatNumber(sc.failed, 3) + " " +
+                           sc.scenario.unit + " (seed " + std::to_string(sc.failed_seed) + ")",
+                       summary);
+        const std::string file = args->html_dir + "/" + sc.scenario.name + ".html";
+        replay.Write(file);
+        pages[sc.scenario.name] = file;
+      }
+      j["pages"] = pages;
     }
     std::string text = Table(model->name, name, args->speed, rep);
     if (ref) text += "\n" + Table(model->name, "RCF default (reference)", args->speed, *ref);

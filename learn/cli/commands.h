@@ -14,4 +14,5 @@ void RegisterFit(CLI::App& root);
 void RegisterTable(CLI::App& root);
 void RegisterEvaluate(CLI::App& root);
 void RegisterStress(CLI::App& root);
+void RegisterReplay(CLI::App& root);
 }  // namespace gaitlab::cli
