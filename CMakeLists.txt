@@ -48,7 +48,8 @@ function(gaitlab_module name)
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   if(_src)
     add_library(gaitlab_${name} ${_src})
-    target_include_directories(gaitlab_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_include_directories(gaitlab_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                               $<INSTALL_INTERFACE:include/gaitlab>)
     target_link_libraries(gaitlab_${name} PUBLIC ${ARGN})
     target_compile_options(gaitlab_${name} PRIVATE ${GAITLAB_WARNINGS})
   else()
@@ -75,6 +76,65 @@ add_subdirectory(lib)
 add_subdirectory(plant)
 add_subdirectory(gait)
 add_subdirectory(learn)
+
+# ---- cmake --install: headers, libraries, the CLI, the robots and a package config -------------
+# find_package(gaitlab) then gives gaitlab::lib, gaitlab::plant, gaitlab::gait, gaitlab::learn
+# (Simbody, Ceres, urdfdom, ...) and gaitlab::runtime (Eigen and nlohmann-json only). Headers are
+# included as in the tree ("plant/plant.h"), from PREFIX/include/gaitlab; the robots and plot
+# scripts go to PREFIX/share/gaitlab, where the installed CLI finds them.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(_gaitlab_libs gaitlab_lib gaitlab_plant gaitlab_gait gaitlab_learn gaitlab_runtime)
+foreach(_t ${_gaitlab_libs})
+  string(REPLACE "gaitlab_" "" _short ${_t})
+  set_target_properties(${_t} PROPERTIES EXPORT_NAME ${_short})
+endforeach()
+# Simbody's Debian build keeps NDEBUG undefined and its State classes change layout with it (see
+# above): a consumer's Release -DNDEBUG is taken back for everything that sees Simbody headers.
+target_compile_options(gaitlab_plant INTERFACE $<INSTALL_INTERFACE:-UNDEBUG>)
+install(TARGETS ${_gaitlab_libs} EXPORT gaitlabTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS gaitlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT gaitlabTargets NAMESPACE gaitlab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitlab)
+install(DIRECTORY lib plant gait learn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gaitlab
+        FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE PATTERN "replay" EXCLUDE)
+install(DIRECTORY data/robots scripts/plots DESTINATION ${CMAKE_INSTALL_DATADIR}/gaitlab)
+# (The data folder is set before the dependencies: their own package configs reset PACKAGE_PREFIX_DIR.)
+set(_gaitlab_config [=[
+@PACKAGE_INIT@
+set_and_check(gaitlab_DATA_DIR "@PACKAGE_CMAKE_INSTALL_DATADIR@/gaitlab")
+include(CMakeFindDependencyMacro)
+find_dependency(Simbody)
+find_dependency(Eigen3 3.3 NO_MODULE)
+find_dependency(Ceres)
+find_dependency(urdfdom)
+find_dependency(nlohmann_json 3)
+find_dependency(yaml-cpp)
+find_dependency(Threads)
+]=])
+if(GAITLAB_USES_PNG)
+  string(APPEND _gaitlab_config "find_dependency(PNG)\n")
+endif()
+if(GAITLAB_USES_MUJOCO)
+  # Debian's MuJoCo config names an include folder its package does not ship: the same fix as here.
+  string(APPEND _gaitlab_config [=[
+find_dependency(mujoco)
+include("${CMAKE_CURRENT_LIST_DIR}/mujoco_includes.cmake")
+]=])
+  install(FILES plant/mujoco/mujoco_includes.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitlab)
+endif()
+string(APPEND _gaitlab_config [=[
+include("${CMAKE_CURRENT_LIST_DIR}/gaitlabTargets.cmake")
+]=])
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfig.cmake.in "${_gaitlab_config}")
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitlab
+                              PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gaitlabConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gaitlab)
 
 if(GAITLAB_BUILD_TESTS)
   enable_testing()

@@ -27,3 +27,10 @@ else()
 endif()
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp PROPERTIES
   COMPILE_DEFINITIONS "${_replay_defs}" OBJECT_DEPENDS "${_replay_assets}")
+
+# The gait-table runtime (learn/runtime/gait_runtime.h): Eigen and nlohmann-json only, for a
+# robot's controller; reads the runtime.json that fit/table write (SpeedModel::RuntimeJson).
+add_library(gaitlab_runtime ${CMAKE_CURRENT_SOURCE_DIR}/runtime/gait_runtime.cpp)
+target_include_directories(gaitlab_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/gaitlab>)
+target_link_libraries(gaitlab_runtime PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(gaitlab_runtime PRIVATE ${GAITLAB_WARNINGS})

@@ -2,6 +2,7 @@
 #include "learn/fit_job.h"
 
 #include "learn/gait_table.h"
+#include "lib/io.h"
 
 namespace gaitlab {
 
@@ -28,6 +29,7 @@ FitJobSummary RunFitJob(const FitJobOptions& o) {
   RequireValid(o, "invalid fit options");
   const SpeedModel model = SpeedModel::Fit(LoadLearnedPolicies(o.policies), o.fit);
   model.Save(o.model_out);
+  if (!o.runtime_json.empty()) WriteFileAtomic(o.runtime_json, model.RuntimeJson().dump(1) + "\n");
   WriteGaitTable(model, o.table_json, o.table_csv);
   FitJobSummary s;
   if (!o.plots.empty()) s.plots = PlotGaitTable(GaitTableJson(model), o.plots);

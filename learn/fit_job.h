@@ -17,6 +17,7 @@ struct FitJobOptions {
   std::string model_out;   ///< model.json to write
   std::string table_json;  ///< gait table JSON (optional)
   std::string table_csv;   ///< gait table CSV (optional)
+  std::string runtime_json;  ///< the gait-table runtime's file (optional; SpeedModel::RuntimeJson)
   std::string plots;       ///< folder for the gait table's plot data and PNGs (optional)
   SpeedModelOptions fit;   ///< the model, its clamps and grid
 

@@ -686,6 +686,22 @@ GpPrediction GaussianProcess::Predict(double input, bool include_noise) const {
   return out;
 }
 
+Json GaussianProcess::RuntimeOutput(int d) const {
+  RequireModel("RuntimeOutput");
+  const size_t j = static_cast<size_t>(d);
+  if (constant_[j]) return Json{{"kind", "constant"}, {"mean", mean_[d]}, {"scale", scale_[d]}};
+  const GpHyperparameters& h = hyper_[j];
+  const Eigen::MatrixXd& L = chol_[j];
+  return Json{{"kind", "gp"},
+              {"mean", mean_[d]},
+              {"scale", scale_[d]},
+              {"length_scale", h.length_scale},
+              {"signal_variance", h.signal_variance},
+              {"noise", h.noise_variance + options_.noise_variance_floor},
+              {"alpha", std::vector<double>(alpha_.col(d).data(), alpha_.col(d).data() + alpha_.rows())},
+              {"chol", std::vector<double>(L.data(), L.data() + L.size())}};
+}
+
 GpLooResult GaussianProcess::LeaveOneOut(bool reestimate_mean) const {
   RequireModel("LeaveOneOut");
   const Eigen::Index n = inputs_.size(), D = targets_.cols();

@@ -261,6 +261,10 @@ class GaussianProcess {
   /// Predictive mean and variance of every output at `input` (finite, any value).  The variance is
   /// the latent function's; with `include_noise` that of a new observation (noise + floor added).
   GpPrediction Predict(double input, bool include_noise = false) const;
+  /// What Predict needs for output d, for the gait-table runtime (learn/runtime/gait_runtime.h):
+  /// {"kind": "gp" or "constant", "mean", "scale", "length_scale", "signal_variance", "noise"
+  /// (noise variance + floor), "alpha" (n), "chol" (the n x n lower factor, column-major)}.
+  Json RuntimeOutput(int d) const;
 
   /// Leave-one-out predictions at the training inputs (see GpLooResult).  The standardisation's
   /// mean includes the held-out speed, so far from the others the prediction reverts to a mean that

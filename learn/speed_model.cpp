@@ -782,6 +782,49 @@ SpeedModel SpeedModel::FromJson(const Json& j, const std::string& source) {
   }
 }
 
+Json SpeedModel::RuntimeJson() const {
+  Require(!gps_.empty(), "SpeedModel::RuntimeJson on an empty model");
+  Json outputs = Json::array();
+  std::vector<std::vector<double>> matrices;  // shared factors (one per hyperparameter set) stored once
+  auto share = [&matrices](Json* o, const char* key) {
+    if (!o->contains(key)) return;
+    const std::vector<double> m = o->at(key).get<std::vector<double>>();
+    size_t i = 0;
+    while (i < matrices.size() && matrices[i] != m) ++i;
+    if (i == matrices.size()) matrices.push_back(m);
+    o->erase(key);
+    (*o)[std::string(key) + "_index"] = i;
+  };
+  for (int g = 0; g < kNumSpeedGroups; ++g) {
+    const std::vector<SpeedModelKind>& kinds = kinds_[static_cast<size_t>(g)];
+    for (size_t d = 0; d < kinds.size(); ++d) {
+      const int di = static_cast<int>(d);
+      Json o = kinds[d] == SpeedModelKind::kGp         ? gps_[static_cast<size_t>(g)].RuntimeOutput(di)
+               : kinds[d] == SpeedModelKind::kConstant ? constant_[static_cast<size_t>(g)].RuntimeOutput(di)
+                                                       : linear_[static_cast<size_t>(g)].RuntimeOutput(di);
+      o["name"] = names_[static_cast<size_t>(group_begin_[static_cast<size_t>(g)]) + d];
+      share(&o, "chol");
+      share(&o, "k_inv");
+      share(&o, "design");
+      outputs.push_back(o);
+    }
+  }
+  return Json{{"format", "gaitlab-gait-runtime"},
+              {"version", 1},
+              {"inputs", std::vector<double>(gps_[0].inputs().data(), gps_[0].inputs().data() + gps_[0].inputs().size())},
+              {"learned_min", speeds_.front()},
+              {"learned_max", speeds_.back()},
+              {"n_bases", n_bases_},
+              {"intersection", intersection_},
+              {"clamps", Json{{"min_step_height", options_.min_step_height},
+                              {"min_duty", options_.min_duty},
+                              {"max_duty", options_.max_duty},
+                              {"min_frequency", options_.min_frequency}}},
+              {"fixed_wcpg", fixed_wcpg_},
+              {"matrices", matrices},
+              {"outputs", outputs}};
+}
+
 void SpeedModel::Save(const std::string& path) const { WriteFileAtomic(path, ToJson().dump(1) + "\n"); }
 
 SpeedModel SpeedModel::Load(const std::string& path) {

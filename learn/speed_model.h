@@ -298,6 +298,10 @@ class SpeedModel {
   SpeedModelKind parameter_model(int parameter) const;
   /// Group of each parameter (ParameterNames() order).
   SpeedGroup GroupOf(int parameter) const;
+  /// The model in the form the gait-table runtime reads (learn/runtime/gait_runtime.h, format
+  /// "gaitlab-gait-runtime"): per parameter the chosen predictor's fitted quantities, the clamps,
+  /// the learned range and the basis; written by `fit` and `table` as runtime.json.
+  Json RuntimeJson() const;
   const SpeedModelOptions& options() const { return options_; }
   int n_bases() const { return n_bases_; }
   double intersection() const { return intersection_; }

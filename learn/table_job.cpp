@@ -212,6 +212,7 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
       (replicated ? " x " + std::to_string(o.replicates) + " replicates" : ""));
   const SpeedModel sm = SpeedModel::Fit(policies, o.fit);
   sm.Save(o.out_dir + "/model.json");
+  WriteFileAtomic(o.out_dir + "/runtime.json", sm.RuntimeJson().dump(1) + "\n");
   WriteGaitTable(sm, o.out_dir + "/gait_table.json", o.out_dir + "/gait_table.csv");
   s.plots = PlotGaitTable(GaitTableJson(sm), o.out_dir + "/plots");
   WriteTableReport(model, plant, trot, o, s, policies);

@@ -150,6 +150,22 @@ GpPrediction PolynomialSpeedModel::Predict(double input, bool include_noise) con
   return out;
 }
 
+Json PolynomialSpeedModel::RuntimeOutput(int d) const {
+  Require(!empty(), "PolynomialSpeedModel::RuntimeOutput on an empty model");
+  const size_t j = static_cast<size_t>(d);
+  if (constant_[j]) return Json{{"kind", "constant"}, {"mean", mean_[d]}, {"scale", scale_[d]}};
+  return Json{{"kind", "poly"},
+              {"mean", mean_[d]},
+              {"scale", scale_[d]},
+              {"degree", degree_},
+              {"centre", centre_},
+              {"half_span", half_span_},
+              {"design", std::vector<double>(design_.data(), design_.data() + design_.size())},
+              {"k_inv", std::vector<double>(K_inv_[j].data(), K_inv_[j].data() + K_inv_[j].size())},
+              {"alpha", std::vector<double>(alpha_.col(d).data(), alpha_.col(d).data() + alpha_.rows())},
+              {"noise", noise_[j] + floor_}};
+}
+
 GpLooResult PolynomialSpeedModel::LeaveOneOut() const {
   Require(!empty(), "PolynomialSpeedModel::LeaveOneOut on an empty model");
   const Eigen::Index n = inputs_.size(), D = y_.cols();

@@ -39,6 +39,10 @@ class PolynomialSpeedModel {
   /// Mean and variance of every output at `input`, original units: of the latent function, or of
   /// a new observation (noise included) with `include_noise`.
   GpPrediction Predict(double input, bool include_noise = false) const;
+  /// What Predict needs for output d, for the gait-table runtime: {"kind": "poly" or
+  /// "constant", "mean", "scale", "degree", "centre", "half_span", "design" (n x (degree + 1),
+  /// column-major), "k_inv" (n x n), "alpha" (n), "noise" (noise variance + floor)}.
+  Json RuntimeOutput(int d) const;
   /// Leave-one-input-out (each speed held out with its replicates), as GaussianProcess::LeaveOneOut.
   GpLooResult LeaveOneOut() const;
   const std::vector<double>& noise_variance() const { return noise_; }  ///< per output, standardised

@@ -72,4 +72,12 @@ void MakeDirectories(const std::string& path) {
 
 bool FileExists(const std::string& path) { return std::filesystem::exists(path); }
 
+std::string InstalledShareDir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const std::filesystem::path share = exe.parent_path().parent_path() / "share" / "gaitlab";
+  return std::filesystem::is_directory(share, ec) ? share.string() : "";
+}
+
 }  // namespace gaitlab

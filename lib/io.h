@@ -28,4 +28,9 @@ void MakeDirectories(const std::string& path);
 
 bool FileExists(const std::string& path);
 
+/// PREFIX/share/gaitlab when the running program is an installed one (PREFIX/bin/gaitlab beside
+/// it, as `cmake --install` lays it out), else "": where an installed CLI finds the robots and
+/// plot scripts instead of the source tree it was built from.
+std::string InstalledShareDir();
+
 }  // namespace gaitlab

@@ -1,5 +1,7 @@
 #include "lib/plot.h"
 
+#include "lib/io.h"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -36,7 +38,8 @@ bool HaveGnuplot(const std::string& what) {
 
 std::string PlotScriptDir() {
   if (const char* d = std::getenv("GAITLAB_PLOTS")) return d;
-  return GAITLAB_PLOT_DIR;
+  const std::string installed = InstalledShareDir();
+  return installed.empty() ? GAITLAB_PLOT_DIR : installed + "/plots";
 }
 
 std::string RunPlotScript(const std::string& script, const std::string& dir,

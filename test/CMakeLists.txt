@@ -11,7 +11,7 @@ add_test(NAME SelfContained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/self_contai
 # checks shared by all of them, Cli.bad_numbers the numbers and unwritable outputs that must be
 # refused with one line naming the option, Cli.bad_input hostile files and values (huge, endless,
 # deeply nested, malformed).
-foreach(_cli info robot contact dynamics bench simulate replay learn fit table evaluate stress errors bad_numbers bad_input)
+foreach(_cli info robot contact dynamics bench simulate replay learn fit table evaluate stress runtime errors bad_numbers bad_input)
   add_test(NAME Cli.${_cli}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${_cli}_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
   set_tests_properties(Cli.${_cli} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
@@ -38,3 +38,8 @@ foreach(_case hyq anymal_b solo12 csv stress learn table mesh)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/browser_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR} ${_case})
   set_tests_properties(Browser.${_case} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
+
+# cmake --install into a scratch prefix and a consumer project built against it (find_package).
+add_test(NAME Install.consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Install.consumer PROPERTIES TIMEOUT 600)

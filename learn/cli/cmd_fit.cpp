@@ -12,7 +12,7 @@
 namespace gaitlab::cli {
 void RegisterFit(CLI::App& root) {
   struct Args {
-    std::string policies, out, table_json, table_csv, plots, config;
+    std::string policies, out, table_json, table_csv, runtime_json, plots, config;
     std::vector<std::string> sets;
     bool json = false;
   };
@@ -24,6 +24,8 @@ void RegisterFit(CLI::App& root) {
   cmd->add_option("--out", args->out, "model JSON to write")->required();
   cmd->add_option("--table-json", args->table_json, "gait table JSON to write (for simulate --table)");
   cmd->add_option("--table-csv", args->table_csv, "gait table CSV to write");
+  cmd->add_option("--runtime-json", args->runtime_json,
+                  "the gait-table runtime's file to write (runtime.json, read by learn/runtime/gait_runtime.h)");
   cmd->add_option("--plots", args->plots, "folder for gnuplot data and PNGs (KFE stiffness surface, WCPG vs speed)");
   cmd->add_option("--config", args->config, "options file (JSON/YAML) with groups speed_model, gp_wcpg, gp_kp, gp_kd, gp_trunk");
   cmd->add_option("--set", args->sets, "group.field=value, e.g. speed_model.grid_max=2.5 or gp_kp.restarts=8");
@@ -42,6 +44,7 @@ void RegisterFit(CLI::App& root) {
     job.model_out = args->out;
     job.table_json = args->table_json;
     job.table_csv = args->table_csv;
+    job.runtime_json = args->runtime_json;
     job.plots = args->plots;
     job.fit = options;
     const FitJobSummary summary = RunFitJob(job);
@@ -56,6 +59,7 @@ void RegisterFit(CLI::App& root) {
     std::printf("\nmodel: %s\n", args->out.c_str());
     if (!args->table_json.empty()) std::printf("gait table: %s\n", args->table_json.c_str());
     if (!args->table_csv.empty()) std::printf("gait table CSV: %s\n", args->table_csv.c_str());
+    if (!args->runtime_json.empty()) std::printf("runtime: %s\n", args->runtime_json.c_str());
     if (!args->plots.empty()) std::printf("plots: %s (%s)\n", args->plots.c_str(), summary.plots.c_str());
   });
 }

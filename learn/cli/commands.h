@@ -15,4 +15,5 @@ void RegisterTable(CLI::App& root);
 void RegisterEvaluate(CLI::App& root);
 void RegisterStress(CLI::App& root);
 void RegisterReplay(CLI::App& root);
+void RegisterRuntime(CLI::App& root);
 }  // namespace gaitlab::cli

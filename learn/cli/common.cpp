@@ -1,5 +1,7 @@
 #include "learn/cli/common.h"
 
+#include "lib/io.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,7 +13,8 @@ namespace gaitlab::cli {
 
 std::string DataDir() {
   if (const char* d = std::getenv("GAITLAB_DATA")) return d;
-  return GAITLAB_DATA_DIR;
+  const std::string installed = InstalledShareDir();
+  return installed.empty() ? GAITLAB_DATA_DIR : installed;
 }
 
 std::string DefaultUrdf() { return DataDir() + "/robots/hyq/hyq.urdf"; }

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   gaitlab::cli::RegisterEvaluate(root);
   gaitlab::cli::RegisterStress(root);
   gaitlab::cli::RegisterReplay(root);
+  gaitlab::cli::RegisterRuntime(root);
   // CLI11 reads an unknown first word as a stray argument and says "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

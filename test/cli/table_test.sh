@@ -9,7 +9,7 @@ source "$(dirname "$0")/lib.sh"
 TT="$T/table"
 TSET=(--set learn.updates=1 --set learn.rollouts=2 --set learn.episode=2.5 --set learn.settle=1.5 --set learn.validate=0)
 if "$G" table --speeds 0.5:1.0:0.5 --quiet --json --out "$TT" "${TSET[@]}" >"$T/table.json" &&
-   for f in model.json gait_table.json gait_table.csv table.json policies/speed_0.50/policy.json \
+   for f in model.json runtime.json report.html gait_table.json gait_table.csv table.json policies/speed_0.50/policy.json \
             policies/speed_1.00/learning_curve.csv; do [ -s "$TT/$f" ] || exit 1; done &&
    "$G" evaluate --model "$TT/model.json" --speeds 0.75 --duration 3 --direct "$TT/policies" --json >"$T/eval.json" &&
    python3 -c "

@@ -1,1 +1,2 @@
 gaitlab_tests(gaitlab_learn)
+target_link_libraries(test_gait_runtime PRIVATE gaitlab_runtime)
