@@ -72,6 +72,17 @@ function(gaitlab_tests)
   endforeach()
 endfunction()
 
+# Optional: the Python module (learn/python/, pybind11 from Debian), built for Debian's own
+# python3 (where Debian's NumPy is) unless PYTHON_EXECUTABLE says otherwise. It links the static
+# module libraries into a shared object, so they are compiled position-independent when it is built.
+if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(plant)
 add_subdirectory(gait)

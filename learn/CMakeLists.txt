@@ -34,3 +34,19 @@ add_library(gaitlab_runtime ${CMAKE_CURRENT_SOURCE_DIR}/runtime/gait_runtime.cpp
 target_include_directories(gaitlab_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/gaitlab>)
 target_link_libraries(gaitlab_runtime PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(gaitlab_runtime PRIVATE ${GAITLAB_WARNINGS})
+
+# The Python module `gaitlab` (learn/python/gaitlab_module.cpp) into build/python/, when pybind11
+# is found (scripts/setup.sh installs pybind11-dev and python3-numpy). It shares the CLI's robot
+# and parameter plumbing (cli/common.cpp).
+if(pybind11_FOUND)
+  pybind11_add_module(gaitlab_python ${CMAKE_CURRENT_SOURCE_DIR}/python/gaitlab_module.cpp
+                      ${CMAKE_CURRENT_SOURCE_DIR}/cli/common.cpp)
+  set_target_properties(gaitlab_python PROPERTIES OUTPUT_NAME gaitlab LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_link_libraries(gaitlab_python PRIVATE gaitlab_learn gaitlab_runtime CLI11::CLI11)
+  target_compile_definitions(gaitlab_python PRIVATE GAITLAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  set(GAITLAB_PYTHON ${PYTHON_EXECUTABLE} CACHE INTERNAL "the interpreter the Python module is built for")
+  message(STATUS "gaitlab: pybind11 ${pybind11_VERSION} found: Python module for ${PYTHON_EXECUTABLE}")
+else()
+  set(GAITLAB_PYTHON "" CACHE INTERNAL "the interpreter the Python module is built for")
+  message(STATUS "gaitlab: pybind11 not found (optional: the Python module; scripts/setup.sh installs it)")
+endif()

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "lib/csv.h"
 #include "lib/io.h"
 #include "plant/robot_geometry.h"
 #include "plant/terrain.h"
@@ -308,12 +309,7 @@ void RecordCsv(const std::string& csv_path, const Plant& plant, ReplayRecorder* 
   std::istringstream in(text);
   std::string line;
   Require(static_cast<bool>(std::getline(in, line)), csv_path + ": empty (expected a `gaitlab simulate --out` CSV)");
-  std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) names.push_back(cell);
-  }
+  const std::vector<std::string> names = SplitCsvLine(line);
   auto col = [&](const std::string& name) {
     const auto it = std::find(names.begin(), names.end(), name);
     Require(it != names.end(), csv_path + ": no column '" + name + "' (expected a `gaitlab simulate --out` CSV of " +

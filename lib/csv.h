@@ -5,8 +5,10 @@
 
 #include <charconv>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace gaitlab {
 
@@ -58,5 +60,14 @@ class CsvRows {
   std::string buf_;
   bool row_open_ = false;
 };
+
+/// The comma-separated cells of one line (no quoting: the project's CSVs have none).
+inline std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  return cells;
+}
 
 }  // namespace gaitlab

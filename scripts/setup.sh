@@ -2,7 +2,8 @@
 # Installs the Debian packages gaitlab needs (only those missing). Needs root or sudo.
 # usage: scripts/setup.sh [--with OPTIONAL[,OPTIONAL...]]
 #   libjs-three (three.js) is inlined into the 3-D replay pages; chromium runs the browser test of
-#   those pages (headless, offline). Neither is needed to build or to pass the rest of the suite.
+#   those pages (headless, offline); pybind11-dev, python3-dev and python3-numpy build the Python
+#   module. None of them is needed to build or to pass the rest of the suite.
 #   optional components (built only when found; nothing else needs them):
 #     mujoco  libmujoco-dev: `gaitlab bench --compare mujoco` and the MuJoCo cross-check tests
 set -euo pipefail
@@ -31,6 +32,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3
   libjs-three chromium
+  pybind11-dev python3-dev python3-numpy
   clang libclang-rt-dev
   "${extra[@]}"
 )

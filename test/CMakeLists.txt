@@ -43,3 +43,13 @@ endforeach()
 add_test(NAME Install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Install.consumer PROPERTIES TIMEOUT 600)
+
+# The Python module (learn/python/) against the CLI, when pybind11 was found.
+if(GAITLAB_PYTHON)
+  add_test(NAME Python.module
+           COMMAND ${GAITLAB_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_python.py $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Python.module PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+else()
+  add_test(NAME Python.module COMMAND sh -c "echo 'SKIP: pybind11 not found (scripts/setup.sh installs pybind11-dev python3-numpy)'; exit 77")
+  set_tests_properties(Python.module PROPERTIES SKIP_RETURN_CODE 77)
+endif()

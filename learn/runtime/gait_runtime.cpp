@@ -174,13 +174,15 @@ GaitRuntime GaitRuntime::FromJson(const nlohmann::json& j, const std::string& so
     const Output& o = r.outputs_[d];
     if (o.kind != Kind::kGp) continue;
     size_t k = 0;
-    while (k < r.kernels_.size() && !(r.kernels_[k].length_scale == o.length_scale &&
-                                      r.kernels_[k].signal_variance == o.signal_variance && r.kernels_[k].chol == o.chol))
+    while (k < r.kernels_.size() &&
+           !(r.kernels_[k].length_scale == o.length_scale && r.kernels_[k].signal_variance == o.signal_variance &&
+             r.kernels_[k].noise == o.noise && r.kernels_[k].chol == o.chol))
       ++k;
     if (k == r.kernels_.size()) {
       Kernel K;
       K.length_scale = o.length_scale;
       K.signal_variance = o.signal_variance;
+      K.noise = o.noise;
       K.chol = o.chol;
       const Eigen::MatrixXd& L = r.matrices_[static_cast<size_t>(o.chol)];
       Eigen::MatrixXd P = Eigen::MatrixXd::Zero(L.rows(), r.distinct_inputs_.size());
@@ -260,11 +262,12 @@ void GaitRuntime::Predict(double speed, GaitQuery* q, bool with_sd) const {
     auto v = q->solved.col(static_cast<Eigen::Index>(c));
     v.noalias() = K.solve_distinct * q->distinct;
     const double var = std::max(0.0, K.signal_variance - v.squaredNorm());
+    const double sd_mean = std::sqrt(var), sd_new = std::sqrt(var + K.noise);  // per unit scale
     for (Eigen::Index o = 0; o < m; ++o) {
       const size_t d = static_cast<size_t>(K.outputs[static_cast<size_t>(o)]);
-      const double s2 = K.scale[o] * K.scale[o];
-      q->sd_mean[d] = std::sqrt(s2 * var);
-      q->sd[d] = std::sqrt(s2 * (var + outputs_[d].noise));
+      const double s = std::abs(K.scale[o]);
+      q->sd_mean[d] = s * sd_mean;
+      q->sd[d] = s * sd_new;
     }
   }
   Eigen::VectorXd& k = q->work;

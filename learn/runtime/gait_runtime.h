@@ -96,7 +96,7 @@ class GaitRuntime {
   // shares them has one): its kernel vector and solve are computed once per query, its outputs'
   // means in one matrix-vector product.
   struct Kernel {
-    double length_scale = 1, signal_variance = 0;
+    double length_scale = 1, signal_variance = 0, noise = 0;
     int chol = -1;
     // L^-1 P, P the n x u map from the distinct learned speeds to all of them (replicates share a
     // column): L^-1 k = (L^-1 P) k_distinct, a u-column product instead of an n x n solve.
