@@ -304,7 +304,11 @@ std::string ReplayRecorder::Page() const {
 
 void ReplayRecorder::Write(const std::string& path) const { WriteFileAtomic(path, Page()); }
 
-void RecordCsv(const std::string& csv_path, const Plant& plant, ReplayRecorder* recorder) {
+void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> model, const PlantParams& params,
+               ReplayRecorder* recorder) {
+  // A plant posed at each row: joint names and order, and the foot positions (the ground normal
+  // under each foot) for the force arrows.
+  Plant plant(std::move(model), params);
   const std::string text = ReadFile(csv_path, "trajectory CSV");
   std::istringstream in(text);
   std::string line;
@@ -332,8 +336,6 @@ void RecordCsv(const std::string& csv_path, const Plant& plant, ReplayRecorder* 
   }
   const int c_est = col("phase_est");
   const Legs legs(plant.Model());
-  // A scratch plant posed at each row for the foot positions (the ground normal under each foot).
-  Plant pose(std::shared_ptr<const RobotModel>(&plant.Model(), [](const RobotModel*) {}), plant.Params());
   std::vector<double> v(names.size());
   long row = 1;
   ReplayTick k;
@@ -362,12 +364,12 @@ void RecordCsv(const std::string& csv_path, const Plant& plant, ReplayRecorder* 
                               SimTK::Vec3(v[c_p[0]], v[c_p[1]], v[c_p[2]]));
     k.v_base = SimTK::Vec3(v[c_v[0]], v[c_v[1]], v[c_v[2]]);
     for (int j = 0; j < nj; ++j) k.q[j] = v[c_q[j]], k.tau[j] = v[c_tau[j]];
-    pose.SetBasePose(k.X_GB);
-    pose.SetJointPositions(k.q);
+    plant.SetBasePose(k.X_GB);
+    plant.SetJointPositions(k.q);
     for (int i = 0; i < kNumLegs; ++i) {
       const double fz = v[c_fz[i]];
       k.contact[i] = fz > 0;
-      k.foot_force[i] = fz * SimTK::Vec3(pose.GroundNormal(pose.FootPosition(legs.Foot(i))));
+      k.foot_force[i] = fz * SimTK::Vec3(plant.GroundNormal(plant.FootPosition(legs.Foot(i))));
       k.phase[i] = v[c_ph[i]];
     }
     k.phase_est = v[c_est];

@@ -81,7 +81,8 @@ class ReplayRecorder {
 /// Reads a trajectory CSV written by `gaitlab simulate --out` for this model (its q_<joint>
 /// columns must match the model's joints) and replays it. Throws Error naming the file, and the
 /// line or column, for anything it cannot use.
-void RecordCsv(const std::string& csv_path, const Plant& plant, ReplayRecorder* recorder);
+void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> model, const PlantParams& params,
+               ReplayRecorder* recorder);
 
 /// Base64 of n bytes (RFC 4648, padded).
 std::string Base64(const void* data, size_t n);

@@ -25,11 +25,10 @@ void RegisterReplay(CLI::App& root) {
             "replay: this build has no three.js (Debian libjs-three: scripts/setup.sh installs it; then rebuild)");
     auto model = args->LoadModel();
     const PlantParams params = args->LoadParams();
-    Plant plant(model, params);
     AtomicFileWriter out(args->html);  // refuses an unwritable path before reading the run
     // A trajectory CSV is at most 64 MiB (about 100 s at 1 kHz): the default display rate fits.
     ReplayRecorder recorder(model, params, 0);
-    RecordCsv(args->csv, plant, &recorder);
+    RecordCsv(args->csv, model, params, &recorder);
     Json summary{{"robot", model->name}, {"trajectory", args->csv}, {"ground", MakeTerrain(params.ground)->Describe()}};
     recorder.SetText(args->title.empty() ? model->name + " replay of " + args->csv : args->title, summary);
     out.Stream() << recorder.Page();

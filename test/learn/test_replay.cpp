@@ -141,8 +141,7 @@ TEST(Replay, ACsvOfARunReplaysThatRun) {
   RunTrot(model, params, DefaultTrotPolicy(*model, Legs(*model), 1.0), TrotParams(), run,
           [&live](const Plant& p, const TrotController& c) { live.Add(TickOf(p, c)); });
   ReplayRecorder replayed(model, params, run.duration);
-  Plant plant(model, params);
-  RecordCsv(run.csv_path, plant, &replayed);
+  RecordCsv(run.csv_path, model, params, &replayed);
   const Json a = PageData(live.Page()), b = PageData(replayed.Page());
   ASSERT_EQ(a["frames"]["n"], b["frames"]["n"]);
   const std::vector<float> pa = Floats(a["frames"]["pose"]), pb = Floats(b["frames"]["pose"]);
@@ -168,12 +167,11 @@ TEST(Replay, ACsvOfARunReplaysThatRun) {
 TEST(Replay, ABadCsvIsOneErrorNamingTheFileAndLine) {
   const auto model = Hyq();
   const PlantParams params;
-  Plant plant(model, params);
   ReplayRecorder rec(model, params, 1);
   const auto path = std::filesystem::temp_directory_path() / ("gaitlab_replay_bad_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(path) << "t,x,y\n0,1,2\n";
   try {
-    RecordCsv(path.string(), plant, &rec);
+    RecordCsv(path.string(), model, params, &rec);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no column 'z'"), std::string::npos) << e.what();
