@@ -68,8 +68,9 @@ GaitRuntime GaitRuntime::Load(const std::string& path) {
 }
 
 GaitRuntime GaitRuntime::FromJson(const nlohmann::json& j, const std::string& source) {
+  if (j.is_object() && j.contains("format") && j.at("format") == "gaitlab-speed-model") return FromSpeedModelJson(j, source);
   if (!j.is_object() || !j.contains("format") || j.at("format") != "gaitlab-gait-runtime")
-    Fail(source, "not a gaitlab gait runtime file (format \"gaitlab-gait-runtime\"; `gaitlab fit` writes runtime.json)");
+    Fail(source, "not a gaitlab gait runtime file (format \"gaitlab-gait-runtime\", or a \"gaitlab-speed-model\" model.json)");
   if (Number(j, "version", "runtime", source) != 1) Fail(source, "runtime version is not 1");
   GaitRuntime r;
   const std::vector<double> inputs = Numbers(j, "inputs", "runtime", source);
@@ -157,66 +158,202 @@ GaitRuntime GaitRuntime::FromJson(const nlohmann::json& j, const std::string& so
     r.names_.push_back(name.get<std::string>());
     r.outputs_.push_back(std::move(out));
   }
+  r.Finish(source);
+  return r;
+}
+
+void GaitRuntime::Finish(const std::string& source) {
+  const size_t n = static_cast<size_t>(inputs_.size());
   // Kernels and distinct inputs (see Kernel).
   for (size_t i = 0; i < n; ++i) {
     int found = -1;
-    for (Eigen::Index u = 0; u < r.distinct_inputs_.size(); ++u)
-      if (r.distinct_inputs_[u] == inputs[i]) found = static_cast<int>(u);
+    for (Eigen::Index u = 0; u < distinct_inputs_.size(); ++u)
+      if (distinct_inputs_[u] == inputs_[static_cast<Eigen::Index>(i)]) found = static_cast<int>(u);
     if (found < 0) {
-      r.distinct_inputs_.conservativeResize(r.distinct_inputs_.size() + 1);
-      r.distinct_inputs_[r.distinct_inputs_.size() - 1] = inputs[i];
-      found = static_cast<int>(r.distinct_inputs_.size() - 1);
+      distinct_inputs_.conservativeResize(distinct_inputs_.size() + 1);
+      distinct_inputs_[distinct_inputs_.size() - 1] = inputs_[static_cast<Eigen::Index>(i)];
+      found = static_cast<int>(distinct_inputs_.size() - 1);
     }
-    r.distinct_of_.push_back(found);
+    distinct_of_.push_back(found);
   }
-  r.kernel_of_.assign(r.outputs_.size(), -1);
-  for (size_t d = 0; d < r.outputs_.size(); ++d) {
-    const Output& o = r.outputs_[d];
+  kernel_of_.assign(outputs_.size(), -1);
+  for (size_t d = 0; d < outputs_.size(); ++d) {
+    const Output& o = outputs_[d];
     if (o.kind != Kind::kGp) continue;
     size_t k = 0;
-    while (k < r.kernels_.size() &&
-           !(r.kernels_[k].length_scale == o.length_scale && r.kernels_[k].signal_variance == o.signal_variance &&
-             r.kernels_[k].noise == o.noise && r.kernels_[k].chol == o.chol))
+    while (k < kernels_.size() &&
+           !(kernels_[k].length_scale == o.length_scale && kernels_[k].signal_variance == o.signal_variance &&
+             kernels_[k].noise == o.noise && kernels_[k].chol == o.chol))
       ++k;
-    if (k == r.kernels_.size()) {
+    if (k == kernels_.size()) {
       Kernel K;
       K.length_scale = o.length_scale;
       K.signal_variance = o.signal_variance;
       K.noise = o.noise;
       K.chol = o.chol;
-      const Eigen::MatrixXd& L = r.matrices_[static_cast<size_t>(o.chol)];
-      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(L.rows(), r.distinct_inputs_.size());
-      for (size_t i = 0; i < n; ++i) P(static_cast<Eigen::Index>(i), r.distinct_of_[i]) = 1.0;
+      const Eigen::MatrixXd& L = matrices_[static_cast<size_t>(o.chol)];
+      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(L.rows(), distinct_inputs_.size());
+      for (size_t i = 0; i < n; ++i) P(static_cast<Eigen::Index>(i), distinct_of_[i]) = 1.0;
       K.solve_distinct = L.triangularView<Eigen::Lower>().solve(P);
-      r.kernels_.push_back(std::move(K));
+      kernels_.push_back(std::move(K));
     }
-    r.kernels_[k].outputs.push_back(static_cast<int>(d));
-    r.kernel_of_[d] = static_cast<int>(k);
+    kernels_[k].outputs.push_back(static_cast<int>(d));
+    kernel_of_[d] = static_cast<int>(k);
   }
-  for (Kernel& k : r.kernels_) {
+  for (Kernel& k : kernels_) {
     const Eigen::Index m = static_cast<Eigen::Index>(k.outputs.size());
-    k.alpha = Eigen::MatrixXd::Zero(r.distinct_inputs_.size(), m);
+    k.alpha = Eigen::MatrixXd::Zero(distinct_inputs_.size(), m);
     k.mean.resize(m);
     k.scale.resize(m);
     for (Eigen::Index c = 0; c < m; ++c) {
-      const Output& o = r.outputs_[static_cast<size_t>(k.outputs[static_cast<size_t>(c)])];
-      for (size_t i = 0; i < n; ++i) k.alpha(r.distinct_of_[i], c) += o.alpha[static_cast<Eigen::Index>(i)];
+      const Output& o = outputs_[static_cast<size_t>(k.outputs[static_cast<size_t>(c)])];
+      for (size_t i = 0; i < n; ++i) k.alpha(distinct_of_[i], c) += o.alpha[static_cast<Eigen::Index>(i)];
       k.mean[c] = o.mean;
       k.scale[c] = o.scale;
     }
   }
   const char* wcpg[] = {"H", "L", "d", "f", "V"};
   for (int i = 0; i < 5; ++i)
-    if (Index(r.names_, wcpg[i], source) != i) Fail(source, std::string("parameter ") + wcpg[i] + " out of place");
+    if (Index(names_, wcpg[i], source) != i) Fail(source, std::string("parameter ") + wcpg[i] + " out of place");
   const char* groups[] = {"kp_haa", "kp_hfe", "kp_kfe", "kd_haa", "kd_hfe", "kd_kfe"};
   for (int g = 0; g < 6; ++g) {
-    r.gain_begin_[g] = Index(r.names_, std::string(groups[g]) + "[0]", source);
-    for (int i = 1; i < r.n_bases_; ++i)
-      if (Index(r.names_, std::string(groups[g]) + "[" + std::to_string(i) + "]", source) != r.gain_begin_[g] + i)
+    gain_begin_[g] = Index(names_, std::string(groups[g]) + "[0]", source);
+    for (int i = 1; i < n_bases_; ++i)
+      if (Index(names_, std::string(groups[g]) + "[" + std::to_string(i) + "]", source) != gain_begin_[g] + i)
         Fail(source, std::string(groups[g]) + " weights are not consecutive");
   }
   const char* trunk[] = {"kp_roll", "kd_roll", "kp_pitch", "kd_pitch"};
-  for (int t = 0; t < 4; ++t) r.trunk_[t] = Index(r.names_, trunk[t], source);
+  for (int t = 0; t < 4; ++t) trunk_[t] = Index(names_, trunk[t], source);
+}
+
+GaitRuntime GaitRuntime::FromSpeedModelJson(const nlohmann::json& j, const std::string& source) {
+  GaitRuntime r;
+  const nlohmann::json& names = Field(j, "parameters", "model", source);
+  if (!names.is_array()) Fail(source, "model.parameters is not a list");
+  std::vector<std::string> all;
+  for (const auto& n : names) {
+    if (!n.is_string()) Fail(source, "model.parameters holds a non-string");
+    all.push_back(n.get<std::string>());
+  }
+  const nlohmann::json& learned = Field(j, "learned", "model", source);
+  if (!learned.is_array() || learned.empty()) Fail(source, "model.learned is not a non-empty list");
+  r.learned_min_ = r.learned_max_ = Number(learned[0], "speed", "model.learned[0]", source);
+  for (size_t i = 0; i < learned.size(); ++i) {
+    const double v = Number(learned[i], "speed", "model.learned[" + std::to_string(i) + "]", source);
+    r.learned_min_ = std::min(r.learned_min_, v);
+    r.learned_max_ = std::max(r.learned_max_, v);
+  }
+  const nlohmann::json& opt = Field(j, "options", "model", source);
+  r.min_step_height_ = Number(opt, "min_step_height", "model.options", source);
+  r.min_duty_ = Number(opt, "min_duty", "model.options", source);
+  r.max_duty_ = Number(opt, "max_duty", "model.options", source);
+  r.min_frequency_ = Number(opt, "min_frequency", "model.options", source);
+  const nlohmann::json& fixed = Field(j, "fixed", "model", source);
+  const double nb = Number(fixed, "n_bases", "model.fixed", source);
+  const double iota = Number(fixed, "intersection", "model.fixed", source);
+  if (nb < 2 || nb > 256 || nb != std::floor(nb)) Fail(source, "model.fixed.n_bases must be an integer in [2, 256]");
+  if (!(iota > 0 && iota < 1)) Fail(source, "model.fixed.intersection must lie in (0, 1)");
+  r.n_bases_ = static_cast<int>(nb);
+  r.width_ = std::log(iota) / (std::cos(kPi / r.n_bases_) - 1);
+  r.fixed_wcpg_ = fixed.contains("wcpg") ? fixed.at("wcpg") : nlohmann::json::object();
+
+  for (const char* group : {"wcpg", "kp", "kd", "trunk"}) {
+    const std::string where = std::string("model.groups.") + group;
+    const nlohmann::json& g = Field(Field(j, "groups", "model", source), group, "model.groups", source);
+    const nlohmann::json& m = Field(Field(j, "models", "model", source), group, "model.models", source);
+    const std::vector<double> x = Numbers(g, "inputs", where, source);
+    if (x.empty() || x.size() > kMaxInputs) Fail(source, where + ".inputs: need 1.." + std::to_string(kMaxInputs) + " speeds");
+    const Eigen::Index n = static_cast<Eigen::Index>(x.size());
+    if (r.inputs_.size() == 0) r.inputs_ = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+    if (r.inputs_.size() != n || r.inputs_ != Eigen::Map<const Eigen::VectorXd>(x.data(), n))
+      Fail(source, where + ".inputs differ from the first group's");
+    const double floor = Number(Field(g, "options", where, source), "noise_variance_floor", where + ".options", source);
+    const nlohmann::json& outs = Field(g, "outputs", where, source);
+    const nlohmann::json& kinds = Field(m, "models", "model.models." + std::string(group), source);
+    if (!outs.is_array() || !kinds.is_array() || kinds.size() != outs.size())
+      Fail(source, where + ": outputs and models." + group + ".models differ in number");
+    const std::vector<double> c_noise = Numbers(m, "constant_noise_variance", "model.models." + std::string(group), source, outs.size());
+    const std::vector<double> l_noise = Numbers(m, "linear_noise_variance", "model.models." + std::string(group), source, outs.size());
+    const double lo = r.inputs_.minCoeff(), hi = r.inputs_.maxCoeff();
+    const double centre = 0.5 * (lo + hi), half_span = std::max(0.5 * (hi - lo), 1e-12);
+    std::vector<std::pair<std::array<double, 3>, int>> factors;  // GP hyperparameters -> matrix
+    int design[2] = {-1, -1};
+    for (size_t d = 0; d < outs.size(); ++d) {
+      const std::string w = where + ".outputs[" + std::to_string(d) + "]";
+      const nlohmann::json& o = outs[d];
+      Output out;
+      out.mean = Number(o, "mean", w, source);
+      out.scale = Number(o, "scale", w, source);
+      const nlohmann::json& constant = Field(o, "constant", w, source);
+      if (!constant.is_boolean()) Fail(source, w + ".constant is not true/false");
+      const std::vector<double> t = Numbers(o, "targets", w, source, x.size());
+      const std::string kind = kinds[d].is_string() ? kinds[d].get<std::string>() : "";
+      if (kind != "gp" && kind != "constant" && kind != "linear") Fail(source, "model.models." + std::string(group) + " names an unknown model");
+      if (!constant.get<bool>()) {
+        if (!(out.scale > 0)) Fail(source, w + ".scale must be > 0");
+        Eigen::VectorXd y(n);
+        for (Eigen::Index i = 0; i < n; ++i) y[i] = (t[static_cast<size_t>(i)] - out.mean) / out.scale;
+        if (kind == "gp") {
+          // As GaussianProcess::Factorise: K = sf2 exp(-d^2 / 2l^2) + (sn2 + floor) I = L L'.
+          const nlohmann::json& h = Field(o, "hyperparameters", w, source);
+          out.kind = Kind::kGp;
+          out.length_scale = Number(h, "length_scale", w + ".hyperparameters", source);
+          out.signal_variance = Number(h, "signal_variance", w + ".hyperparameters", source);
+          const double sn2 = Number(h, "noise_variance", w + ".hyperparameters", source);
+          if (!(out.length_scale > 0)) Fail(source, w + ".hyperparameters.length_scale must be > 0");
+          out.noise = sn2 + floor;
+          Eigen::MatrixXd K(n, n);
+          const double inv_two_l2 = 0.5 / (out.length_scale * out.length_scale);
+          for (Eigen::Index c = 0; c < n; ++c)
+            for (Eigen::Index i = 0; i < n; ++i) {
+              const double dx = r.inputs_[i] - r.inputs_[c];
+              K(i, c) = out.signal_variance * std::exp(-dx * dx * inv_two_l2);
+            }
+          K.diagonal().array() += out.noise;
+          const Eigen::LLT<Eigen::MatrixXd> llt(K);
+          if (llt.info() != Eigen::Success) Fail(source, w + ": kernel matrix not positive definite");
+          const std::array<double, 3> key{out.length_scale, out.signal_variance, sn2};
+          auto it = std::find_if(factors.begin(), factors.end(), [&](const auto& f) { return f.first == key; });
+          if (it == factors.end()) {
+            r.matrices_.push_back(llt.matrixL());
+            factors.emplace_back(key, static_cast<int>(r.matrices_.size() - 1));
+            it = factors.end() - 1;
+          }
+          out.chol = it->second;
+          out.alpha = llt.solve(y);
+        } else {
+          // As PolynomialSpeedModel::Factorise: K = Phi Phi' + (noise + floor) I.
+          out.kind = Kind::kPoly;
+          out.degree = kind == "linear" ? 1 : 0;
+          out.centre = centre;
+          out.half_span = half_span;
+          out.noise = (kind == "linear" ? l_noise[d] : c_noise[d]) + floor;
+          Eigen::MatrixXd Phi(n, out.degree + 1);
+          for (Eigen::Index i = 0; i < n; ++i) {
+            Phi(i, 0) = 1.0;
+            if (out.degree == 1) Phi(i, 1) = (r.inputs_[i] - centre) / half_span;
+          }
+          Eigen::MatrixXd K = Phi * Phi.transpose();
+          K.diagonal().array() += out.noise;
+          const Eigen::LLT<Eigen::MatrixXd> llt(K);
+          if (llt.info() != Eigen::Success) Fail(source, w + ": kernel matrix not positive definite");
+          if (design[out.degree] < 0) {
+            r.matrices_.push_back(Phi);
+            design[out.degree] = static_cast<int>(r.matrices_.size() - 1);
+          }
+          out.design = design[out.degree];
+          r.matrices_.push_back(llt.solve(Eigen::MatrixXd::Identity(n, n)));
+          out.k_inv = static_cast<int>(r.matrices_.size() - 1);
+          out.alpha = llt.solve(y);
+        }
+      }
+      r.outputs_.push_back(std::move(out));
+    }
+  }
+  if (r.outputs_.size() != all.size()) Fail(source, "model.parameters lists " + std::to_string(all.size()) +
+                                                        " names for " + std::to_string(r.outputs_.size()) + " outputs");
+  r.names_ = all;
+  r.Finish(source);
   return r;
 }
 

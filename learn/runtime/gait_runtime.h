@@ -1,10 +1,11 @@
 // The gait-table runtime: what a robot's controller links to read a learned gait table every
 // tick. Eigen and nlohmann-json only (no Simbody, no Ceres, no other gaitlab library).
 //
-// It loads runtime.json, which `gaitlab fit` and `gaitlab table` write beside model.json
-// (SpeedModel::RuntimeJson: each parameter's fitted predictor — a Gaussian process's factor and
-// weights, or a constant or linear model's — the clamps, the learned speed range and the Von Mises
-// basis), and at any speed gives what SpeedModel::PredictDetail gives: the WCPG parameters
+// It loads runtime.json, which `gaitlab table` writes beside model.json (SpeedModel::RuntimeJson:
+// each parameter's fitted predictor — a Gaussian process's factor and weights, or a constant or
+// linear model's — the clamps, the learned speed range and the Von Mises basis), or model.json
+// itself (then it factorises the models as SpeedModel::Load does), and at any speed gives what
+// SpeedModel::PredictDetail gives: the WCPG parameters
 // (H, L, d, f, V) and every gain weight, clamped as the model clamps them, each with its sd (of a
 // newly learned policy, and of the model's mean alone); and the impedance schedule — KP and KD of
 // each joint group (HAA, HFE, KFE) at any gait phase, with its sd — and the trunk gains.
@@ -56,7 +57,9 @@ struct GaitQuery {
 
 class GaitRuntime {
  public:
-  /// Reads runtime.json; throws std::runtime_error naming the file and the field.
+  /// Reads runtime.json, or a speed model's model.json itself (format "gaitlab-speed-model": its
+  /// Gaussian processes and constant/linear models are factorised here, as SpeedModel::Load
+  /// does); throws std::runtime_error naming the file and the field.
   static GaitRuntime Load(const std::string& path);
   static GaitRuntime FromJson(const nlohmann::json& j, const std::string& source);
 
@@ -82,6 +85,8 @@ class GaitRuntime {
   const nlohmann::json& FixedWcpg() const { return fixed_wcpg_; }
 
  private:
+  static GaitRuntime FromSpeedModelJson(const nlohmann::json& j, const std::string& source);
+  void Finish(const std::string& source);  // kernels, distinct speeds, parameter indices
   enum class Kind { kConstant, kGp, kPoly };
   struct Output {
     Kind kind = Kind::kConstant;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # gaitlab runtime: runtime.json exported from each shipped speed model, queried at the gait
 # table's grid speeds, gives the table's WCPG means and sds (written by fit from the full model)
-# to 1e-9; the shipped runtime.json files are what the current code exports; bad input is one line.
+# to 1e-9, and the same read from model.json itself; the shipped runtime.json files are what the current code exports; bad input is one line.
 # usage: runtime_test.sh GAITLAB_BINARY SOURCE_DIR
 G=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
@@ -23,6 +23,11 @@ for p in q:
 PY
   then ok "runtime of $r = its gait table"; else bad "runtime of $r = its gait table"; fi
   check "shipped $r runtime.json is what the code exports" cmp -s "$T/$r.json" "$D/runtime.json"
+  "$G" runtime --runtime "$D/model.json" --speeds 0.25,0.5,1.0,1.5,2.0 --json >"$T/$r.m.json"
+  check "runtime on $r's model.json = on its runtime.json" python3 -c "
+import json, sys
+a, b = json.load(open('$T/$r.q.json')), json.load(open('$T/$r.m.json'))
+sys.exit(0 if all(abs(x[k]['mean'] - y[k]['mean']) <= 1e-12 * max(1, abs(y[k]['mean'])) for x, y in zip(a, b) for k in 'HLdfV') else 1)"
 done
 expect_error "runtime without a file" "give --model" "$G" runtime --speeds 1
 expect_error "runtime of a missing file" "none.json" "$G" runtime --runtime "$T/none.json" --speeds 1

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "gait/leg_kinematics.h"
@@ -37,7 +39,9 @@ struct Generated {
 Generated Generate(int seed, const std::string& options) {
   std::string tag = std::to_string(seed);
   for (char c : options) tag += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  const std::string base = testing::TempDir() + "gen_robot_" + tag;
+  // The process id keeps tests that ctest runs side by side (each in its own process, some with
+  // the same seeds) from writing one another's files.
+  const std::string base = testing::TempDir() + "gen_robot_" + std::to_string(::getpid()) + "_" + tag;
   const std::string cmd = "python3 " GAITLAB_SOURCE_DIR "/scripts/make_quadruped.py --seed " + std::to_string(seed) +
                           " " + options + " --out " + base + ".urdf --print-params > " + base + ".json";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -151,7 +155,7 @@ TEST(GeneratedRobots, EveryOptionStandsOnItsHomePoseHeldByThePlant) {
 }
 
 TEST(GeneratedRobots, HundredDrawnRobotsLoadWithTheGeneratorsLegsKneesAndMass) {
-  const std::string dir = testing::TempDir() + "gen_robots_1_100";
+  const std::string dir = testing::TempDir() + "gen_robots_1_100_" + std::to_string(::getpid());
   const std::string cmd = "python3 " GAITLAB_SOURCE_DIR "/scripts/make_quadruped.py --count 100 --dir " + dir;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   for (int seed = 1; seed <= 100; ++seed) {

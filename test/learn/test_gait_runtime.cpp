@@ -93,6 +93,12 @@ TEST(GaitRuntime, EqualsTheShippedHyqSpeedModel) {
   ExpectEqualToModel(model, rt, -0.5, 3.0);
 }
 
+TEST(GaitRuntime, ReadsTheSpeedModelFileItself) {
+  // model.json factorised by the runtime (no runtime.json): the same predictions.
+  const SpeedModel model = SpeedModel::Load(kHyqModel);
+  ExpectEqualToModel(model, runtime::GaitRuntime::Load(kHyqModel), -0.5, 3.0);
+}
+
 TEST(GaitRuntime, EqualsConstantAndLinearModelsToo) {
   const SpeedModel shipped = SpeedModel::Load(kHyqModel);
   std::vector<LearnedPolicy> policies;
@@ -108,6 +114,7 @@ TEST(GaitRuntime, EqualsConstantAndLinearModelsToo) {
     for (int g = 0; g < kNumSpeedGroups; ++g) ASSERT_EQ(SpeedModelKindName(model.group_model(g)), std::string(kind));
     const runtime::GaitRuntime rt = runtime::GaitRuntime::FromJson(model.RuntimeJson(), kind);
     ExpectEqualToModel(model, rt, -0.5, 3.0);
+    ExpectEqualToModel(model, runtime::GaitRuntime::FromJson(model.ToJson(), kind), -0.5, 3.0);
   }
 }
 

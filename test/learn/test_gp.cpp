@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "lib/error.h"
@@ -539,7 +541,7 @@ TEST(GpJson, SavedAndLoadedModelPredictsIdentically) {
   options.restarts = 2;
   options.seed = 99;
   const GaussianProcess gp = GaussianProcess::Fit(data, options);
-  const std::string path = ::testing::TempDir() + "/gaitlab_test_gp_model.json";
+  const std::string path = ::testing::TempDir() + "/gaitlab_test_gp_model_" + std::to_string(::getpid()) + ".json";
   gp.Save(path);
   const GaussianProcess loaded = GaussianProcess::Load(path);
   ASSERT_EQ(loaded.num_outputs(), 3);
