@@ -95,6 +95,11 @@ void Replace(std::string* s, const std::string& key, const std::string& value, s
 
 }  // namespace
 
+void RequireReplayPages(const std::string& who) {
+  Require(ReplayPagesAvailable(),
+          who + ": this build has no three.js (Debian libjs-three: scripts/setup.sh installs it; then rebuild)");
+}
+
 bool ReplayPagesAvailable() {
 #ifdef GAITLAB_THREE_DIR
   return true;
@@ -103,6 +108,9 @@ bool ReplayPagesAvailable() {
 #endif
 }
 
+namespace {
+
+// The tick of a live run (after the plant's step).
 ReplayTick TickOf(const Plant& plant, const TrotController& ctrl) {
   ReplayTick k;
   k.t = plant.Time();
@@ -121,6 +129,8 @@ ReplayTick TickOf(const Plant& plant, const TrotController& ctrl) {
   return k;
 }
 
+}  // namespace
+
 ReplayRecorder::ReplayRecorder(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
                                ReplayOptions options)
     : model_(std::move(model)), params_(params), options_(std::move(options)) {
@@ -130,34 +140,50 @@ ReplayRecorder::ReplayRecorder(std::shared_ptr<const RobotModel> model, const Pl
   plot_dt_ = std::max(1.0 / options_.plot_rate, duration / (4.0 * options_.max_frames));
 }
 
-void ReplayRecorder::Add(const ReplayTick& tick) {
+constexpr double kTimeEps = 1e-9;  // s, a sample due at t is taken by a tick at t - kTimeEps
+
+bool ReplayRecorder::Due(double t) const {
+  return first_ || t >= next_frame_ - kTimeEps || t >= next_plot_ - kTimeEps;
+}
+
+void ReplayRecorder::RecordContacts(double t, const std::array<bool, kNumLegs>& contact) {
   if (first_) {
-    next_frame_ = next_plot_ = tick.t;
-    contact_ = tick.contact;
+    next_frame_ = next_plot_ = t;
+    contact_ = contact;
     for (int i = 0; i < kNumLegs; ++i)
-      if (tick.contact[i]) events_.push_back({tick.t, double(i), 1.0});
+      if (contact[i]) events_.push_back({t, double(i), 1.0});
     first_ = false;
   }
   for (int i = 0; i < kNumLegs; ++i)
-    if (tick.contact[i] != contact_[i]) {
-      events_.push_back({tick.t, double(i), tick.contact[i] ? 1.0 : 0.0});
-      contact_[i] = tick.contact[i];
+    if (contact[i] != contact_[i]) {
+      events_.push_back({t, double(i), contact[i] ? 1.0 : 0.0});
+      contact_[i] = contact[i];
     }
-  const double eps = 1e-9;
-  if (tick.t >= next_frame_ - eps) {
+}
+
+void ReplayRecorder::Add(const ReplayTick& tick) {
+  RecordContacts(tick.t, tick.contact);
+  if (tick.t >= next_frame_ - kTimeEps) {
     frames_.push_back(tick);
     next_frame_ += frame_dt_;
   }
-  if (tick.t >= next_plot_ - eps) {
+  if (tick.t >= next_plot_ - kTimeEps) {
     plots_.push_back(tick);
     next_plot_ += plot_dt_;
   }
 }
 
+TrotObserver ReplayRecorder::Observer() {
+  return [this](const Plant& plant, const TrotController& ctrl) {
+    if (Due(plant.Time())) return Add(TickOf(plant, ctrl));
+    std::array<bool, kNumLegs> contact;
+    for (int i = 0; i < kNumLegs; ++i) contact[i] = plant.FootContact(ctrl.LegSet().Foot(i)).in_contact;
+    RecordContacts(plant.Time(), contact);
+  };
+}
+
 std::string ReplayRecorder::Page() const {
-  if (!ReplayPagesAvailable())
-    throw Error("replay page: this build has no three.js (Debian libjs-three; scripts/setup.sh installs it, then "
-                "re-run cmake)");
+  RequireReplayPages("replay page");
   Require(!frames_.empty(), "replay page: the run has no ticks");
   Plant plant(model_, params_);
   const RobotGeometry geometry = LoadRobotGeometry(*model_);
@@ -214,9 +240,11 @@ std::string ReplayRecorder::Page() const {
     for (int i = 0; i < kNumLegs; ++i) {
       const int foot = legs.Foot(i);
       const SimTK::Vec3 p = plant.FootPosition(foot);
-      const SimTK::Vec3 bottom = p - model_->feet[foot].radius * SimTK::Vec3(plant.GroundNormal(p));
+      const SimTK::Vec3 normal(plant.GroundNormal(p));
+      const SimTK::Vec3 bottom = p - model_->feet[foot].radius * normal;
+      const SimTK::Vec3 F = k.normal_force_only ? k.foot_force[i][2] * normal : k.foot_force[i];
       for (int c = 0; c < 3; ++c) feet.push_back(float(bottom[c]));
-      for (int c = 0; c < 3; ++c) force.push_back(float(k.foot_force[i][c]));
+      for (int c = 0; c < 3; ++c) force.push_back(float(F[c]));
       for (int c = 0; c < 2; ++c) lo[c] = std::min(lo[c], bottom[c]), hi[c] = std::max(hi[c], bottom[c]);
     }
   }
@@ -304,12 +332,7 @@ std::string ReplayRecorder::Page() const {
 
 void ReplayRecorder::Write(const std::string& path) const { WriteFileAtomic(path, Page()); }
 
-void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> model, const PlantParams& params,
-               ReplayRecorder* recorder) {
-  // A plant posed at each row: joint names and order, and the foot positions (the ground normal
-  // under each foot) for the force arrows.
-  Plant plant(std::move(model), params);
-  const std::string text = ReadFile(csv_path, "trajectory CSV");
+void RecordCsv(const std::string& csv_path, const RobotModel& model, ReplayRecorder* recorder) {  const std::string text = ReadFile(csv_path, "trajectory CSV");
   std::istringstream in(text);
   std::string line;
   Require(static_cast<bool>(std::getline(in, line)), csv_path + ": empty (expected a `gaitlab simulate --out` CSV)");
@@ -317,17 +340,19 @@ void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> mo
   auto col = [&](const std::string& name) {
     const auto it = std::find(names.begin(), names.end(), name);
     Require(it != names.end(), csv_path + ": no column '" + name + "' (expected a `gaitlab simulate --out` CSV of " +
-                                   plant.Model().name + ")");
+                                   model.name + ")");
     return static_cast<int>(it - names.begin());
   };
-  const int nj = plant.NumJoints();
+  const std::vector<int> joints = model.JointBodies();  // Plant joint order
+  const int nj = static_cast<int>(joints.size());
   const int c_t = col("t");
   const std::array<int, 3> c_p{col("x"), col("y"), col("z")}, c_rpy{col("roll"), col("pitch"), col("yaw")},
       c_v{col("vx"), col("vy"), col("vz")};
   std::vector<int> c_q(nj), c_tau(nj);
   for (int j = 0; j < nj; ++j) {
-    c_q[j] = col("q_" + plant.JointName(j));
-    c_tau[j] = col("tau_" + plant.JointName(j));
+    const std::string& name = model.bodies[static_cast<size_t>(joints[static_cast<size_t>(j)])].joint;
+    c_q[j] = col("q_" + name);
+    c_tau[j] = col("tau_" + name);
   }
   std::array<int, kNumLegs> c_fz, c_ph;
   for (int i = 0; i < kNumLegs; ++i) {
@@ -335,12 +360,12 @@ void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> mo
     c_ph[i] = col("phase_" + std::string(LegName(i)));
   }
   const int c_est = col("phase_est");
-  const Legs legs(plant.Model());
   std::vector<double> v(names.size());
   long row = 1;
   ReplayTick k;
   k.q.resize(nj);
   k.tau.resize(nj);
+  k.normal_force_only = true;
   while (std::getline(in, line)) {
     ++row;
     if (line.empty()) continue;
@@ -364,12 +389,10 @@ void RecordCsv(const std::string& csv_path, std::shared_ptr<const RobotModel> mo
                               SimTK::Vec3(v[c_p[0]], v[c_p[1]], v[c_p[2]]));
     k.v_base = SimTK::Vec3(v[c_v[0]], v[c_v[1]], v[c_v[2]]);
     for (int j = 0; j < nj; ++j) k.q[j] = v[c_q[j]], k.tau[j] = v[c_tau[j]];
-    plant.SetBasePose(k.X_GB);
-    plant.SetJointPositions(k.q);
     for (int i = 0; i < kNumLegs; ++i) {
       const double fz = v[c_fz[i]];
       k.contact[i] = fz > 0;
-      k.foot_force[i] = fz * SimTK::Vec3(plant.GroundNormal(plant.FootPosition(legs.Foot(i))));
+      k.foot_force[i] = SimTK::Vec3(0, 0, fz);
       k.phase[i] = v[c_ph[i]];
     }
     k.phase_est = v[c_est];

@@ -93,7 +93,7 @@ bool WriteReport(const std::string& file, const TrotLearner& learner, const Trot
   const double duration = learner.options().validate > 0 ? learner.options().validate : 10.0;
   ReplayRecorder replay(learner.model(), learner.plant(), duration);
   const TrotSummary s = learner.ValidationRun(
-      policy, [&replay](const Plant& p, const TrotController& c) { replay.Add(TickOf(p, c)); }, duration);
+      policy, replay.Observer(), duration);
   std::string html = "<h2>" + HtmlEscape(content.title) + "</h2>";
   for (const auto& [caption, rows] : content.tables) html += FigureTable(caption, rows);
   if (!content.links.empty()) {

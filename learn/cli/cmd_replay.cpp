@@ -21,14 +21,13 @@ void RegisterReplay(CLI::App& root) {
   cmd->add_option("--title", args->title, "heading of the page (default: the robot and the file)");
   cmd->footer("The robot and ground options must be those of the run (e.g. the same --robot and --set ground.*).");
   cmd->callback([args] {
-    Require(ReplayPagesAvailable(),
-            "replay: this build has no three.js (Debian libjs-three: scripts/setup.sh installs it; then rebuild)");
+    RequireReplayPages("replay");
     auto model = args->LoadModel();
     const PlantParams params = args->LoadParams();
     AtomicFileWriter out(args->html);  // refuses an unwritable path before reading the run
     // A trajectory CSV is at most 64 MiB (about 100 s at 1 kHz): the default display rate fits.
     ReplayRecorder recorder(model, params, 0);
-    RecordCsv(args->csv, model, params, &recorder);
+    RecordCsv(args->csv, *model, &recorder);
     Json summary{{"robot", model->name}, {"trajectory", args->csv}, {"ground", MakeTerrain(params.ground)->Describe()}};
     recorder.SetText(args->title.empty() ? model->name + " replay of " + args->csv : args->title, summary);
     out.Stream() << recorder.Page();

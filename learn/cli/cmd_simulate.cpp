@@ -9,7 +9,6 @@
 #include "learn/cli/common.h"
 #include "gait/robot_defaults.h"
 #include "gait/trot_sim.h"
-#include "learn/gait_table.h"
 #include "learn/replay.h"
 #include "lib/atomic_file.h"
 #include "lib/format.h"
@@ -46,11 +45,7 @@ void RegisterSimulate(CLI::App& root) {
     const RobotDefaults defaults = DeriveDefaults(*model, legs);
     if (args->froude >= 0) args->speed = defaults.SpeedAtFroude(args->froude);
     Require(args->speed <= 3, "--froude: the speed it gives is above 3 m/s");
-    TrotPolicy policy = DefaultTrotPolicy(*model, legs, args->speed);
-    Require(args->params_file.empty() || args->table_file.empty(),
-            "--params and --table are mutually exclusive (a policy file or a gait table)");
-    if (!args->params_file.empty()) policy = TrotPolicy::Load(args->params_file, policy);
-    if (!args->table_file.empty()) policy = PolicyFromTable(args->table_file, args->speed);
+    TrotPolicy policy = LoadTrotPolicy(*model, legs, args->speed, args->params_file, args->table_file);
     TrotParams trot;
     const PlantParams params = args->LoadTrotParams(defaults, &policy, &trot);
     TrotRunOptions opt;
@@ -65,15 +60,14 @@ void RegisterSimulate(CLI::App& root) {
       for (double v : args->push) Require(std::isfinite(v), "--push: T, Fx, Fy and DUR must be finite numbers");
       Require(opt.push_time >= 0 && opt.push_duration > 0, "--push: T must be >= 0 s and DUR > 0 s");
     }
-    Require(args->html.empty() || ReplayPagesAvailable(),
-            "--html: this build has no three.js (Debian libjs-three: scripts/setup.sh installs it; then rebuild)");
+    if (!args->html.empty()) RequireReplayPages("--html");
     std::unique_ptr<ReplayRecorder> replay;
     std::unique_ptr<AtomicFileWriter> html_file;
     TrotObserver observer;
     if (!args->html.empty()) {
       html_file = std::make_unique<AtomicFileWriter>(args->html);  // refuses an unwritable path before the run
       replay = std::make_unique<ReplayRecorder>(model, params, args->duration);
-      observer = [&replay](const Plant& plant, const TrotController& ctrl) { replay->Add(TickOf(plant, ctrl)); };
+      observer = replay->Observer();
     }
     const TrotSummary s = RunTrot(model, params, policy, trot, opt, observer);
     Json j = SummaryToJson(s);

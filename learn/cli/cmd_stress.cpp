@@ -114,8 +114,7 @@ void RegisterStress(CLI::App& root) {
       j["reference"] = StressToJson(*ref);
     }
     if (!args->html_dir.empty()) {
-      Require(ReplayPagesAvailable(), "--html-dir: this build has no three.js (Debian libjs-three: scripts/setup.sh "
-                                      "installs it; then rebuild)");
+      RequireReplayPages("--html-dir");
       MakeDirectories(args->html_dir);
       Json pages = Json::object();
       for (const StressScore& sc : rep.scores) {
@@ -124,9 +123,7 @@ void RegisterStress(CLI::App& root) {
         TrotRunOptions run;
         PrepareStressRun(sc.scenario, sc.failed, sc.failed_seed, o, h, policy, &p, &run);
         ReplayRecorder replay(model, p, run.duration);
-        const TrotSummary s = RunTrot(model, p, policy, trot, run, [&replay](const Plant& plant, const TrotController& c) {
-          replay.Add(TickOf(plant, c));
-        });
+        const TrotSummary s = RunTrot(model, p, policy, trot, run, replay.Observer());
         Json summary = SummaryToJson(s);
         summary["scenario"] = sc.scenario.name;
         summary["level"] = sc.failed;

@@ -1,5 +1,6 @@
 #include "learn/cli/common.h"
 
+#include "learn/gait_table.h"
 #include "lib/io.h"
 
 #include <algorithm>
@@ -15,6 +16,16 @@ std::string DataDir() {
   if (const char* d = std::getenv("GAITLAB_DATA")) return d;
   const std::string installed = InstalledShareDir();
   return installed.empty() ? GAITLAB_DATA_DIR : installed;
+}
+
+TrotPolicy LoadTrotPolicy(const RobotModel& model, const Legs& legs, double speed, const std::string& params_file,
+                          const std::string& table_file) {
+  Require(params_file.empty() || table_file.empty(),
+          "--params and --table are mutually exclusive (a policy file or a gait table)");
+  const TrotPolicy rcf = DefaultTrotPolicy(model, legs, speed);
+  if (!params_file.empty()) return TrotPolicy::Load(params_file, rcf);
+  if (!table_file.empty()) return PolicyFromTable(table_file, speed);
+  return rcf;
 }
 
 std::string DefaultUrdf() { return DataDir() + "/robots/hyq/hyq.urdf"; }

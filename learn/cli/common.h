@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gait/leg_kinematics.h"
 #include "gait/robot_defaults.h"
 #include "gait/trot_policy.h"
 #include "lib/config.h"
@@ -56,6 +57,11 @@ struct RobotArgs {
   PlantParams LoadTrotParams(const RobotDefaults& defaults, TrotPolicy* policy, TrotParams* trot) const;
   void Bind(ConfigSet* set, PlantParams* p) const;
 };
+
+/// The policy a trot run at `speed` uses: the robot's RCF default, or the policy file (its fields
+/// over the default), or the gait table's policy at `speed`; throws Error if both files are given.
+TrotPolicy LoadTrotPolicy(const RobotModel& model, const Legs& legs, double speed, const std::string& params_file,
+                          const std::string& table_file);
 
 std::string DefaultUrdf();
 std::string DataDir();

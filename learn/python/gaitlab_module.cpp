@@ -22,7 +22,6 @@
 #include "gait/robot_defaults.h"
 #include "gait/trot_sim.h"
 #include "learn/cli/common.h"
-#include "learn/gait_table.h"
 #include "learn/runtime/gait_runtime.h"
 #include "lib/csv.h"
 #include "lib/io.h"
@@ -65,9 +64,7 @@ py::tuple Simulate(const PyRobot& robot, double speed, double duration, const st
   const Legs legs(*model);
   const RobotDefaults defaults = DeriveDefaults(*model, legs);
   Require(params.empty() || table.empty(), "simulate: params and table are mutually exclusive");
-  TrotPolicy policy = DefaultTrotPolicy(*model, legs, speed);
-  if (!params.empty()) policy = TrotPolicy::Load(params, policy);
-  if (!table.empty()) policy = PolicyFromTable(table, speed);
+  TrotPolicy policy = cli::LoadTrotPolicy(*model, legs, speed, params, table);
   TrotParams trot;
   const PlantParams plant = args.LoadTrotParams(defaults, &policy, &trot);
   TrotRunOptions opt;

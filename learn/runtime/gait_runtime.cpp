@@ -30,19 +30,24 @@ double Number(const nlohmann::json& j, const char* key, const std::string& where
   return v.get<double>();
 }
 
-std::vector<double> Numbers(const nlohmann::json& j, const char* key, const std::string& where,
-                            const std::string& source, size_t expect = 0) {
-  const nlohmann::json& v = Field(j, key, where, source);
-  if (!v.is_array() || v.size() > kMaxInputs * kMaxInputs) Fail(source, where + "." + key + " is not a list");
+// The finite numbers of list `v` (named `what` in errors); `expect` > 0: exactly that many.
+std::vector<double> NumberList(const nlohmann::json& v, const std::string& what, const std::string& source,
+                               size_t expect = 0) {
+  if (!v.is_array() || v.size() > kMaxInputs * kMaxInputs) Fail(source, what + " is not a list");
   if (expect && v.size() != expect)
-    Fail(source, where + "." + key + " has " + std::to_string(v.size()) + " values, expected " + std::to_string(expect));
+    Fail(source, what + " has " + std::to_string(v.size()) + " values, expected " + std::to_string(expect));
   std::vector<double> out;
   out.reserve(v.size());
   for (const auto& x : v) {
-    if (!x.is_number() || !std::isfinite(x.get<double>())) Fail(source, where + "." + key + " holds a non-finite value");
+    if (!x.is_number() || !std::isfinite(x.get<double>())) Fail(source, what + " holds a non-finite value");
     out.push_back(x.get<double>());
   }
   return out;
+}
+
+std::vector<double> Numbers(const nlohmann::json& j, const char* key, const std::string& where,
+                            const std::string& source, size_t expect = 0) {
+  return NumberList(Field(j, key, where, source), where + "." + key, source, expect);
 }
 
 int Index(const std::vector<std::string>& names, const std::string& name, const std::string& source) {
@@ -79,26 +84,14 @@ GaitRuntime GaitRuntime::FromJson(const nlohmann::json& j, const std::string& so
   r.inputs_ = Eigen::Map<const Eigen::VectorXd>(inputs.data(), static_cast<Eigen::Index>(n));
   r.learned_min_ = Number(j, "learned_min", "runtime", source);
   r.learned_max_ = Number(j, "learned_max", "runtime", source);
-  const nlohmann::json& c = Field(j, "clamps", "runtime", source);
-  r.min_step_height_ = Number(c, "min_step_height", "runtime.clamps", source);
-  r.min_duty_ = Number(c, "min_duty", "runtime.clamps", source);
-  r.max_duty_ = Number(c, "max_duty", "runtime.clamps", source);
-  r.min_frequency_ = Number(c, "min_frequency", "runtime.clamps", source);
-  const double nb = Number(j, "n_bases", "runtime", source);
-  const double iota = Number(j, "intersection", "runtime", source);
-  if (nb < 2 || nb > 256 || nb != std::floor(nb)) Fail(source, "runtime.n_bases must be an integer in [2, 256]");
-  if (!(iota > 0 && iota < 1)) Fail(source, "runtime.intersection must lie in (0, 1)");
-  r.n_bases_ = static_cast<int>(nb);
-  r.width_ = std::log(iota) / (std::cos(kPi / r.n_bases_) - 1);
+  r.ReadClampsAndBasis(Field(j, "clamps", "runtime", source), "runtime.clamps", j, "runtime", source);
   r.fixed_wcpg_ = j.contains("fixed_wcpg") ? j.at("fixed_wcpg") : nlohmann::json::object();
 
   const nlohmann::json& mats = Field(j, "matrices", "runtime", source);
   if (!mats.is_array()) Fail(source, "runtime.matrices is not a list");
   std::vector<std::vector<double>> raw;
-  for (size_t m = 0; m < mats.size(); ++m) {
-    nlohmann::json holder{{"m", mats[m]}};
-    raw.push_back(Numbers(holder, "m", "runtime.matrices[" + std::to_string(m) + "]", source));
-  }
+  for (size_t m = 0; m < mats.size(); ++m)
+    raw.push_back(NumberList(mats[m], "runtime.matrices[" + std::to_string(m) + "]", source));
   auto matrix = [&](const nlohmann::json& o, const char* key, Eigen::Index rows, Eigen::Index cols,
                     const std::string& where) {
     const double i = Number(o, key, where, source);
@@ -160,6 +153,21 @@ GaitRuntime GaitRuntime::FromJson(const nlohmann::json& j, const std::string& so
   }
   r.Finish(source);
   return r;
+}
+
+void GaitRuntime::ReadClampsAndBasis(const nlohmann::json& clamps, const std::string& clamps_where,
+                                     const nlohmann::json& basis, const std::string& basis_where,
+                                     const std::string& source) {
+  min_step_height_ = Number(clamps, "min_step_height", clamps_where, source);
+  min_duty_ = Number(clamps, "min_duty", clamps_where, source);
+  max_duty_ = Number(clamps, "max_duty", clamps_where, source);
+  min_frequency_ = Number(clamps, "min_frequency", clamps_where, source);
+  const double nb = Number(basis, "n_bases", basis_where, source);
+  const double iota = Number(basis, "intersection", basis_where, source);
+  if (nb < 2 || nb > 256 || nb != std::floor(nb)) Fail(source, basis_where + ".n_bases must be an integer in [2, 256]");
+  if (!(iota > 0 && iota < 1)) Fail(source, basis_where + ".intersection must lie in (0, 1)");
+  n_bases_ = static_cast<int>(nb);
+  width_ = std::log(iota) / (std::cos(kPi / n_bases_) - 1);  // as gait/von_mises.h's VonMisesWidth
 }
 
 void GaitRuntime::Finish(const std::string& source) {
@@ -243,18 +251,8 @@ GaitRuntime GaitRuntime::FromSpeedModelJson(const nlohmann::json& j, const std::
     r.learned_min_ = std::min(r.learned_min_, v);
     r.learned_max_ = std::max(r.learned_max_, v);
   }
-  const nlohmann::json& opt = Field(j, "options", "model", source);
-  r.min_step_height_ = Number(opt, "min_step_height", "model.options", source);
-  r.min_duty_ = Number(opt, "min_duty", "model.options", source);
-  r.max_duty_ = Number(opt, "max_duty", "model.options", source);
-  r.min_frequency_ = Number(opt, "min_frequency", "model.options", source);
   const nlohmann::json& fixed = Field(j, "fixed", "model", source);
-  const double nb = Number(fixed, "n_bases", "model.fixed", source);
-  const double iota = Number(fixed, "intersection", "model.fixed", source);
-  if (nb < 2 || nb > 256 || nb != std::floor(nb)) Fail(source, "model.fixed.n_bases must be an integer in [2, 256]");
-  if (!(iota > 0 && iota < 1)) Fail(source, "model.fixed.intersection must lie in (0, 1)");
-  r.n_bases_ = static_cast<int>(nb);
-  r.width_ = std::log(iota) / (std::cos(kPi / r.n_bases_) - 1);
+  r.ReadClampsAndBasis(Field(j, "options", "model", source), "model.options", fixed, "model.fixed", source);
   r.fixed_wcpg_ = fixed.contains("wcpg") ? fixed.at("wcpg") : nlohmann::json::object();
 
   for (const char* group : {"wcpg", "kp", "kd", "trunk"}) {
@@ -367,7 +365,6 @@ GaitQuery GaitRuntime::NewQuery() const {
   q.clamped.assign(p, 0);
   q.work.resize(inputs_.size());
   q.work2.resize(inputs_.size());
-  q.solved.resize(inputs_.size(), static_cast<Eigen::Index>(kernels_.size()));
   q.distinct.resize(distinct_inputs_.size());
   Eigen::Index most = 1;
   for (const Kernel& k : kernels_) most = std::max<Eigen::Index>(most, static_cast<Eigen::Index>(k.outputs.size()));
@@ -396,7 +393,7 @@ void GaitRuntime::Predict(double speed, GaitQuery* q, bool with_sd) const {
     for (Eigen::Index o = 0; o < m; ++o)
       q->raw_mean[static_cast<size_t>(K.outputs[static_cast<size_t>(o)])] = K.mean[o] + K.scale[o] * block[o];
     if (!with_sd) continue;
-    auto v = q->solved.col(static_cast<Eigen::Index>(c));
+    Eigen::VectorXd& v = q->work2;
     v.noalias() = K.solve_distinct * q->distinct;
     const double var = std::max(0.0, K.signal_variance - v.squaredNorm());
     const double sd_mean = std::sqrt(var), sd_new = std::sqrt(var + K.noise);  // per unit scale

@@ -50,8 +50,7 @@ struct GaitQuery {
   std::vector<std::uint8_t> clamped;  ///< 1 where the mean was clamped
   double Wcpg(WcpgParameter p) const { return mean[p]; }
   double WcpgSd(WcpgParameter p) const { return sd[p]; }
-  // Workspace, sized by NewQuery: each kernel's L^-1 k, the kernel at the distinct speeds, means.
-  Eigen::MatrixXd solved;
+  // Workspace, sized by NewQuery: the kernel at the distinct speeds, a kernel's means, vectors.
   Eigen::VectorXd distinct, block, work, work2;
 };
 
@@ -87,6 +86,8 @@ class GaitRuntime {
  private:
   static GaitRuntime FromSpeedModelJson(const nlohmann::json& j, const std::string& source);
   void Finish(const std::string& source);  // kernels, distinct speeds, parameter indices
+  void ReadClampsAndBasis(const nlohmann::json& clamps, const std::string& clamps_where, const nlohmann::json& basis,
+                          const std::string& basis_where, const std::string& source);
   enum class Kind { kConstant, kGp, kPoly };
   struct Output {
     Kind kind = Kind::kConstant;

@@ -139,9 +139,9 @@ TEST(Replay, ACsvOfARunReplaysThatRun) {
   run.csv_path = (dir / "run.csv").string();
   ReplayRecorder live(model, params, run.duration);
   RunTrot(model, params, DefaultTrotPolicy(*model, Legs(*model), 1.0), TrotParams(), run,
-          [&live](const Plant& p, const TrotController& c) { live.Add(TickOf(p, c)); });
+          live.Observer());
   ReplayRecorder replayed(model, params, run.duration);
-  RecordCsv(run.csv_path, model, params, &replayed);
+  RecordCsv(run.csv_path, *model, &replayed);
   const Json a = PageData(live.Page()), b = PageData(replayed.Page());
   ASSERT_EQ(a["frames"]["n"], b["frames"]["n"]);
   const std::vector<float> pa = Floats(a["frames"]["pose"]), pb = Floats(b["frames"]["pose"]);
@@ -171,7 +171,7 @@ TEST(Replay, ABadCsvIsOneErrorNamingTheFileAndLine) {
   const auto path = std::filesystem::temp_directory_path() / ("gaitlab_replay_bad_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(path) << "t,x,y\n0,1,2\n";
   try {
-    RecordCsv(path.string(), model, params, &rec);
+    RecordCsv(path.string(), *model, &rec);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no column 'z'"), std::string::npos) << e.what();
