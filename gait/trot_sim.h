@@ -63,6 +63,16 @@ struct TrotSummary {
   double weight = 0;             ///< N, m g of the robot
 };
 
+/// Every field of a summary, in order (lib/archive.h: how a rollout's summary crosses between MPI
+/// ranks bit for bit). A field added above belongs here too.
+template <class A>
+void Archive(A& a, TrotSummary& s) {
+  a(s.commanded_speed, s.mean_speed, s.target_speed, s.speed_error, s.distance, s.energy, s.cot, s.pitch_roll_var,
+    s.max_roll, s.max_pitch, s.max_torque, s.torque_sq, s.joint_limit_fraction, s.joint_limit_cost, s.fell,
+    s.fall_time, s.phase_error_rms, s.frequency, s.ik_unreachable, s.ik_clamped, s.torque_saturations,
+    s.joint_stop_contacts, s.sim_time, s.wall_time, s.rtf, s.status, s.message, s.standing_height, s.weight);
+}
+
 /// s of joint hold on the start posture before the trot starts (ticks: this over the control period).
 constexpr double kTrotSettleTime = 0.3;
 

@@ -8,7 +8,7 @@
 #include "lib/error.h"
 #include "lib/format.h"
 #include "lib/io.h"
-#include "lib/parallel.h"
+#include "lib/cluster.h"
 
 namespace gaitlab {
 
@@ -28,18 +28,21 @@ std::vector<EvaluationResult> EvaluatePolicies(std::shared_ptr<const RobotModel>
             "EvaluatePolicies: the first candidate at each speed must be the RCF default (label \"rcf\")");
     for (const EvaluationCandidate& c : candidates[i]) jobs.push_back({static_cast<int>(i), &c});
   }
-  std::vector<EvaluationResult> out(jobs.size());
-  ParallelFor(static_cast<int>(jobs.size()), o.threads, [&](int k, int) {
+  // The runs spread over threads and MPI ranks (lib/cluster.h).
+  const std::vector<TrotSummary> runs = DistributedMap<TrotSummary>(static_cast<int>(jobs.size()), o.threads, [&](int k) {
     const Job& j = jobs[k];
     TrotRunOptions ro;
     ro.duration = o.duration;
     ro.settle_time = o.settle;
     ro.target_speed = speeds[j.speed_index];
-    EvaluationResult& r = out[k];
-    r.label = j.candidate->label;
-    r.speed = speeds[j.speed_index];
-    r.summary = RunTrot(model, plant, j.candidate->policy, trot, ro);
+    return RunTrot(model, plant, j.candidate->policy, trot, ro);
   });
+  std::vector<EvaluationResult> out(jobs.size());
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    out[k].label = jobs[k].candidate->label;
+    out[k].speed = speeds[jobs[k].speed_index];
+    out[k].summary = runs[k];
+  }
   // Weights per speed from the RCF run; control cost relative to the RCF gains.
   size_t k = 0;
   for (size_t i = 0; i < speeds.size(); ++i) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "learn/replay.h"
+#include "lib/cluster.h"
 #include "lib/format.h"
 #include "lib/io.h"
 
@@ -89,7 +90,7 @@ ReportContent LearnReportContent(const LearnResult& r, const std::vector<std::st
 
 bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
                  const ReportContent& content) {
-  if (!ReplayPagesAvailable()) return false;
+  if (!ReplayPagesAvailable() || !IsLeadProcess()) return false;  // MPI workers write nothing
   const double duration = learner.options().validate > 0 ? learner.options().validate : 10.0;
   ReplayRecorder replay(learner.model(), learner.plant(), duration);
   const TrotSummary s = learner.ValidationRun(

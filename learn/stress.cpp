@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "lib/error.h"
-#include "lib/parallel.h"
+#include "lib/cluster.h"
 #include "lib/random.h"
 
 namespace gaitlab {
@@ -216,9 +216,9 @@ StressReport RunStress(std::shared_ptr<const RobotModel> model, const PlantParam
   nominal.settle_time = std::min(2.0, 0.5 * o.duration);
   nominal.target_speed = o.speed;
   rep.nominal = RunTrot(model, plant, policy, trot, nominal);
-  rep.scores.resize(chosen.size());
-  ParallelFor(static_cast<int>(chosen.size()), o.threads, [&](int i, int) {
-    rep.scores[i] = Bisect(model, plant, policy, trot, hip_height, o, chosen[i]);
+  // Scenarios spread over threads and MPI ranks (lib/cluster.h); each bisection is sequential.
+  rep.scores = DistributedMap<StressScore>(static_cast<int>(chosen.size()), o.threads, [&](int i) {
+    return Bisect(model, plant, policy, trot, hip_height, o, chosen[i]);
   });
   return rep;
 }

@@ -46,6 +46,12 @@ struct StressScenario {
   bool log_scale = false;     ///< bisect on log(level) (multiplicative scenarios)
 };
 
+/// Every field, in order (lib/archive.h: what crosses between MPI ranks).
+template <class A>
+void Archive(A& a, StressScenario& s) {
+  a(s.name, s.unit, s.easy, s.hard, s.log_scale);
+}
+
 /// The scenarios and their ranges for a robot of mass m (kg) and hip height h (m).
 std::vector<StressScenario> StressScenarios(double mass, double hip_height);
 
@@ -87,6 +93,12 @@ struct StressScore {
   int failed_seed = 0;      ///< the seed (>= 1) that fell at `failed` (0 if none did)
   int runs = 0;
 };
+
+/// Every field, in order (lib/archive.h: what crosses between MPI ranks).
+template <class A>
+void Archive(A& a, StressScore& s) {
+  a(s.scenario, s.level, s.failed, s.fails_undisturbed, s.survives_range, s.failed_seed, s.runs);
+}
 
 struct StressReport {
   TrotSummary nominal;      ///< the undisturbed run (seed 0)

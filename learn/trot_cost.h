@@ -60,6 +60,12 @@ struct TrotCostTerms {
   bool fell = false;
 };
 
+/// Every field, in order (lib/archive.h: what crosses between MPI ranks).
+template <class A>
+void Archive(A& a, TrotCostTerms& t) {
+  a(t.speed, t.energy, t.joint_limits, t.torques, t.pitch_roll, t.fall, t.control, t.fell);
+}
+
 /// Floors of the normalisation (the weight of a term is 1 / max(initial term, floor)).
 struct TrotCostFloors {
   double speed = 0.02, energy = 0.05, joint_limits = 0.01, torques = 100.0, pitch_roll = 1e-5, control = 1e-3;

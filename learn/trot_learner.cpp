@@ -14,13 +14,13 @@
 #include "gait/robot_defaults.h"
 #include "learn/cmaes.h"
 #include "learn/stress.h"
+#include "lib/cluster.h"
 #include "lib/dir_lock.h"
 #include "lib/error.h"
 #include "lib/format.h"
 #include "lib/io.h"
 #include "lib/json.h"
 #include "lib/math.h"
-#include "lib/parallel.h"
 #include "lib/plot.h"
 #include "lib/progress.h"
 
@@ -388,6 +388,7 @@ class CheckpointStore {
   // Removes temporaries of a checkpoint write that was killed (checkpoint.json.tmp.PID.N, as
   // WriteFileAtomic names them); only that pattern, and only under the folder's lock.
   void RemoveStaleTemporaries() const {
+    if (!IsLeadProcess()) return;  // the lead's temporaries, not a worker's to remove
     namespace fs = std::filesystem;
     static const std::regex kTemporary(R"(checkpoint\.json\.tmp\.[0-9]+\.[0-9]+)");
     std::error_code ec;
@@ -508,6 +509,18 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
 
 }  // namespace
 
+namespace {
+// One rollout's result, as it comes back from whichever thread or rank ran it.
+struct RolloutOutcome {
+  TrotCostTerms terms;
+  TrotSummary summary;
+};
+template <class A>
+void Archive(A& a, RolloutOutcome& r) {
+  a(r.terms, r.summary);
+}
+}  // namespace
+
 LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnProgress* progress) const {
   // One update: evaluates the pending samples and the current mean (noiseless) in one batch, then
   // hands the weighted costs to PI2 (after the last update, only the final mean is evaluated).
@@ -517,17 +530,26 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
   const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
   const Eigen::VectorXd mean = opt.mean();
   const int n_jobs = 1 + static_cast<int>(samples.size());
+  // The batch spreads over threads and MPI ranks (lib/cluster.h); each rollout depends only on
+  // (theta, seed), so the results are the same wherever it ran.
+  const std::vector<RolloutOutcome> outcomes = DistributedMap<RolloutOutcome>(
+      n_jobs, threads,
+      [&](int i) {
+        RolloutOutcome r;
+        const bool noiseless = i == 0;
+        if (!noiseless && !samples[i - 1].needs_evaluation) return r;
+        const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
+        r.terms = Rollout(theta, noiseless ? 0 : StartSeed(options_.seed, u, i - 1), TrotCostWeights{}, nullptr,
+                          &r.summary)
+                      .raw;
+        return r;
+      },
+      [&](int) {
+        if (progress) progress->RolloutDone(u, n_jobs);
+      });
   std::vector<TrotCostTerms> terms(n_jobs);
   std::vector<TrotSummary> summaries(n_jobs);
-  ParallelFor(n_jobs, threads, [&](int i, int) {
-    const bool noiseless = i == 0;
-    if (!noiseless && !samples[i - 1].needs_evaluation) return;
-    const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
-    const TrotCost c = Rollout(theta, noiseless ? 0 : StartSeed(options_.seed, u, i - 1), TrotCostWeights{},
-                               nullptr, &summaries[i]);
-    terms[i] = c.raw;
-    if (progress) progress->RolloutDone(u, n_jobs);
-  });
+  for (int i = 0; i < n_jobs; ++i) terms[i] = outcomes[i].terms, summaries[i] = outcomes[i].summary;
   st->rollouts_run += n_jobs;
   if (!st->have_weights) {
     Require(!terms[0].fell, [&] {
@@ -583,8 +605,8 @@ TrotSummary TrotLearner::ValidationRun(const TrotPolicy& policy, const TrotObser
 void TrotLearner::Validate(int threads, LearnResult* result) const {
   // Final check: `validate` s of the learned and of the initial policy, from exact starts.
   const TrotPolicy policies[2] = {result->policy, initial_};
-  TrotSummary out[2];
-  ParallelFor(2, threads, [&](int i, int) { out[i] = ValidationRun(policies[i]); });
+  const std::vector<TrotSummary> out =
+      DistributedMap<TrotSummary>(2, threads, [&](int i) { return ValidationRun(policies[i]); });
   result->learned_validation = out[0];
   result->initial_validation = out[1];
 }

@@ -8,19 +8,22 @@
 #include <cstdio>
 #include <cstring>
 
+#include "lib/cluster.h"
 #include "lib/error.h"
 
 namespace gaitlab {
 
 AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path) {
   struct stat st{};
-  const bool special = ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+  // An MPI worker rank writes nothing (lib/cluster.h): its text goes to /dev/null.
+  const bool lead = IsLeadProcess();
+  const bool special = !lead || (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode));
   if (!special) {
     // Unique per process and writer, so concurrent writers of one path never share a temporary.
     static std::atomic<unsigned long> counter{0};
     tmp_ = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   }
-  const std::string& open_path = tmp_.empty() ? path_ : tmp_;
+  const std::string open_path = !lead ? "/dev/null" : tmp_.empty() ? path_ : tmp_;
   out_.open(open_path, std::ios::out | std::ios::trunc);
   Require(out_.is_open(), "cannot write '" + path_ + "': " + std::strerror(errno));
 }

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "lib/cluster.h"
 #include "lib/error.h"
 #include "lib/io.h"
 
@@ -28,6 +29,7 @@ std::string LockOwner(int fd) {
 
 DirLock::DirLock(const std::string& dir) : path_(dir + "/.lock") {
   // Lock dir/.lock; retry if the file we locked was removed by its previous owner meanwhile.
+  if (!IsLeadProcess()) return;  // the lead's lock stands for the whole MPI job (lib/cluster.h)
   MakeDirectories(dir);
   for (;;) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);

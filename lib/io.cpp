@@ -11,11 +11,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "lib/cluster.h"
 #include "lib/error.h"
 
 namespace gaitlab {
 
 void WriteFileAtomic(const std::string& path, const std::string& contents) {
+  if (!IsLeadProcess()) return;  // an MPI worker rank writes nothing (lib/cluster.h)
   // Unique per process and call, so concurrent writers of one path never share a temporary.
   static std::atomic<unsigned long> counter{0};
   const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
@@ -65,6 +67,7 @@ std::string ReadFile(const std::string& path, const std::string& kind, std::size
 }
 
 void MakeDirectories(const std::string& path) {
+  if (!IsLeadProcess()) return;
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   Require(!ec, "cannot create directory '" + path + "': " + ec.message());

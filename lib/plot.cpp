@@ -1,5 +1,6 @@
 #include "lib/plot.h"
 
+#include "lib/cluster.h"
 #include "lib/io.h"
 
 #include <unistd.h>
@@ -47,6 +48,7 @@ std::string RunPlotScript(const std::string& script, const std::string& dir,
   namespace fs = std::filesystem;
   const std::string script_path = PlotScriptDir() + "/" + script;
   const std::string log = dir + "/" + script + ".log";
+  if (!IsLeadProcess()) return "not drawn on an MPI worker rank";  // only the lead writes (lib/cluster.h)
   if (!HaveGnuplot(script)) return "gnuplot not found";
   const std::string tmp_name = ".plot.tmp." + std::to_string(::getpid());
   const fs::path tmp = fs::path(dir) / tmp_name;

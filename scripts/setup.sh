@@ -3,7 +3,7 @@
 # usage: scripts/setup.sh [--with OPTIONAL[,OPTIONAL...]]
 #   libjs-three (three.js) is inlined into the 3-D replay pages; chromium runs the browser test of
 #   those pages (headless, offline); pybind11-dev, python3-dev and python3-numpy build the Python
-#   module. None of them is needed to build or to pass the rest of the suite.
+#   module; libopenmpi-dev and openmpi-bin build and test `mpirun -n N gaitlab ...`. None of them is needed to build or to pass the rest of the suite.
 #   optional components (built only when found; nothing else needs them):
 #     mujoco  libmujoco-dev: `gaitlab bench --compare mujoco` and the MuJoCo cross-check tests
 set -euo pipefail
@@ -33,6 +33,7 @@ PACKAGES=(
   gnuplot-nox python3
   libjs-three chromium
   pybind11-dev python3-dev python3-numpy
+  libopenmpi-dev openmpi-bin
   clang libclang-rt-dev
   "${extra[@]}"
 )

@@ -44,6 +44,25 @@ add_test(NAME Install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Install.consumer PROPERTIES TIMEOUT 600)
 
+# mpirun --oversubscribe -n 3 on this machine (lib/cluster.h): DistributedMap's contract over ranks,
+# results equal to one process's for learn/table/evaluate/stress, a killed rank and --resume.
+# Skipped (77) without mpirun or without MPI in the build.
+foreach(_mode determinism killed_worker)
+  add_test(NAME Mpi.${_mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh $<TARGET_FILE:gaitlab> ${PROJECT_SOURCE_DIR} ${_mode})
+  set_tests_properties(Mpi.${_mode} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
+if(TARGET gaitlab_mpi)
+  add_executable(mpi_map_check mpi/map_check.cpp)
+  target_link_libraries(mpi_map_check PRIVATE gaitlab_mpi)
+  target_compile_options(mpi_map_check PRIVATE ${GAITLAB_WARNINGS})
+  add_test(NAME Mpi.map COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/run_mpi.sh 3 $<TARGET_FILE:mpi_map_check>)
+  set_tests_properties(Mpi.map PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+else()
+  add_test(NAME Mpi.map COMMAND sh -c "echo 'SKIP: no MPI in this build (scripts/setup.sh installs libopenmpi-dev)'; exit 77")
+  set_tests_properties(Mpi.map PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # The Python module (learn/python/) against the CLI, when pybind11 was found.
 if(GAITLAB_PYTHON)
   add_test(NAME Python.module

@@ -24,6 +24,7 @@
 #include "gait/trot_controller.h"
 #include "gait/trot_policy.h"
 #include "gait/trot_sim.h"
+#include "lib/archive.h"
 #include "plant/plant.h"
 #include "plant/scenarios.h"
 #include "plant/statics.h"
@@ -520,6 +521,31 @@ TEST(Trot, TheDefaultPolicyForHyqIsTheUnscaledRcfProfile) {
   EXPECT_NEAR(p.wcpg.V, 1.0, 1e-12);
   EXPECT_NEAR(p.wcpg.EffectiveL(), 1.0 * 0.40 / 1.9, 1e-3 * 0.40 / 1.9);
   EXPECT_NEAR(p.wcpg.StanceSpeed(), 1.0, 1e-3);
+}
+
+// A run's summary crosses between MPI ranks whole (Archive in gait/trot_sim.h): after the round
+// trip its JSON (SummaryToJson, a separate listing of the fields) is the same to the last digit,
+// for a run that trots and for one that falls with a message; so are the fields it leaves out.
+TEST(Trot, SummaryBytesRoundTripEveryField) {
+  TrotRunOptions o;
+  o.duration = 1.5;
+  o.settle_time = 0.5;
+  TrotSummary runs[2];
+  runs[0] = RunTrot(test_util::Hyq(), PlantParams{}, DefaultTrotPolicy(*test_util::Hyq(), Legs(*test_util::Hyq()), 1.0),
+                    TrotParams{}, o);
+  runs[1] = runs[0];
+  runs[1].fell = true, runs[1].fall_time = 0.7, runs[1].status = StepStatus::kDiverged, runs[1].message = "diverged";
+  for (const TrotSummary& s : runs) {
+    const TrotSummary back = FromBytes<TrotSummary>(ToBytes(s), "summary");
+    EXPECT_EQ(SummaryToJson(back).dump(), SummaryToJson(s).dump());
+    // and the fields the JSON leaves out
+    EXPECT_EQ(back.torque_sq, s.torque_sq);
+    EXPECT_EQ(back.joint_limit_cost, s.joint_limit_cost);
+    EXPECT_EQ(back.wall_time, s.wall_time);
+    EXPECT_EQ(back.standing_height, s.standing_height);
+    EXPECT_EQ(back.weight, s.weight);
+  }
+  EXPECT_GT(runs[0].distance, 0.5) << "a real run, not a default summary";
 }
 
 }  // namespace
