@@ -164,7 +164,7 @@ class Sensors {
  public:
   Sensors(const TrotRunOptions& o, double control_period)
       : o_(o), delay_(static_cast<int>(std::lround(o.latency / control_period))), ring_(delay_ + 1) {}
-  bool Exact() const { return o_.joint_noise == 0 && o_.imu_noise == 0 && delay_ == 0; }
+  bool Exact() const { return o_.joint_noise == 0 && o_.imu_noise == 0 && o_.contact_flip == 0 && delay_ == 0; }
   const RobotMeasurement& Read(const Plant& plant, const TrotController& ctrl, double contact_force, long k) {
     RobotMeasurement& m = ring_[k % ring_.size()];
     MeasureRobot(plant, ctrl.LegSet(), contact_force, &m);
@@ -183,6 +183,9 @@ class Sensors {
                                       m.rpy.roll, SimTK::XAxis);
       for (int a = 0; a < 3; ++a) m.V_GB[0][a] += 10.0 * o_.imu_noise * r.Normal();
     }
+    if (o_.contact_flip > 0)  // drawn after the other noises, which keep their values
+      for (bool& c : m.contact)
+        if (r.Uniform() < o_.contact_flip) c = !c;
     return ring_[std::max(0L, k - delay_) % ring_.size()];  // call once per tick, k = 0, 1, ...
   }
 
@@ -211,6 +214,10 @@ void ValidateRunOptions(const TrotRunOptions& o) {
   Require(std::isfinite(o.joint_noise) && o.joint_noise >= 0, "joint_noise must be a finite number >= 0 rad");
   Require(std::isfinite(o.imu_noise) && o.imu_noise >= 0, "imu_noise must be a finite number >= 0 rad");
   Require(std::isfinite(o.latency) && o.latency >= 0 && o.latency <= 1, "latency must be in [0, 1] s");
+  Require(std::isfinite(o.contact_flip) && o.contact_flip >= 0 && o.contact_flip <= 1,
+          "contact_flip must be a probability in [0, 1]");
+  Require(std::isfinite(o.payload) && o.payload > -1 && o.payload <= 10,
+          "payload must be a fraction of the trunk mass in (-1, 10]");
   if (o.push_time >= 0) {
     Require(std::isfinite(o.push_force[0]) && std::isfinite(o.push_force[1]) && std::isfinite(o.push_force[2]),
             "push_force must be finite");
@@ -241,9 +248,14 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
                     const TrotParams& trot_params, const TrotRunOptions& opt, const TrotObserver& observer) {
   // The control loop: push, controller tick, plant step, then metrics, counters, CSV, fall test.
   ValidateRunOptions(opt);
-  Plant plant(model, plant_params);
+  Plant plant(opt.payload == 0 ? model : std::make_shared<const RobotModel>(WithTrunkPayload(*model, opt.payload)),
+              plant_params);
   const int ticks = TickCount(opt.duration, plant_params.sim.control_period, "duration");
   TrotController ctrl(model, policy, trot_params);
+  // With a payload the controller's dynamics model is the nominal robot at the measured state.
+  std::unique_ptr<Plant> known;
+  if (opt.payload != 0) known = std::make_unique<Plant>(model, plant_params);
+  RobotMeasurement exact;
   SettleForTrot(plant, ctrl, opt);
 
   TrotSummary s;
@@ -266,7 +278,23 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
       const bool on = t >= opt.push_time && t < opt.push_time + opt.push_duration;
       plant.SetBaseExternalForce(on ? opt.push_force : Vec3(0));
     }
-    const Vector& tau = sensors.Exact() ? ctrl.Compute(plant) : ctrl.Compute(sensors.Read(plant, ctrl, trot_params.contact_force, k), plant);
+    const Vector* tau_ptr;
+    if (!known) {
+      tau_ptr = sensors.Exact() ? &ctrl.Compute(plant) : &ctrl.Compute(sensors.Read(plant, ctrl, trot_params.contact_force, k), plant);
+    } else {
+      const RobotMeasurement* m = &exact;
+      if (sensors.Exact()) {
+        MeasureRobot(plant, ctrl.LegSet(), trot_params.contact_force, &exact);
+      } else {
+        m = &sensors.Read(plant, ctrl, trot_params.contact_force, k);
+      }
+      known->SetBasePose(m->X_GB);
+      known->SetBaseVelocity(m->V_GB);
+      known->SetJointPositions(m->q);
+      known->SetJointVelocities(m->qd);
+      tau_ptr = &ctrl.Compute(*m, *known);
+    }
+    const Vector& tau = *tau_ptr;
     const StepResult sr = plant.Step(tau);
     if (!sr.ok()) {
       s.status = sr.status;

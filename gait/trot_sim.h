@@ -28,7 +28,13 @@ struct TrotRunOptions {
   double joint_noise = 0;        ///< rad, sd on each joint angle; the joint rates get 10/s times it
   double imu_noise = 0;          ///< rad, sd on roll, pitch and yaw; the gyro gets 10/s times it
   double latency = 0;            ///< s, the measurement is this old (rounded to control ticks)
+  double contact_flip = 0;       ///< probability that a foot's contact flag reads wrong, per foot and tick
   uint64_t noise_seed = 1;       ///< stream of the sensor noise
+  /// Load on the trunk the controller does not know of, as a fraction of the trunk's mass (0.2:
+  /// 20% heavier; WithTrunkPayload). The plant carries it; the controller's dynamics model (its
+  /// inverse dynamics and Jacobians) is a second plant of the nominal robot set to the measured
+  /// state every tick, so the load shows only through what the robot does.
+  double payload = 0;
 };
 
 /// Figures of one run; names follow the `gaitlab simulate` JSON keys.

@@ -58,6 +58,11 @@ void ApplyDisturbance(const std::string& n, double level, uint64_t seed, double 
     run.noise_seed = static_cast<uint64_t>(s);
   } else if (n == "latency") {
     run.latency = level / 1000;
+  } else if (n == "contact_noise") {
+    run.contact_flip = level;
+    run.noise_seed = static_cast<uint64_t>(s);
+  } else if (n == "payload") {
+    run.payload = level / 100;
   } else {
     throw Error("stress: unknown scenario '" + n + "'");
   }
@@ -151,7 +156,10 @@ bool Randomization::Parse(const std::string& spec, Randomization* out, std::stri
     r.hi = std::strtod(hi.c_str(), &e2);
     if (lo.empty() || hi.empty() || *e1 || *e2 || !std::isfinite(r.lo) || !std::isfinite(r.hi) || r.lo > r.hi)
       return fail("lo and hi must be finite numbers with lo <= hi");
-    const bool signed_level = r.name.rfind("push_", 0) == 0 || r.name.rfind("slope_", 0) == 0 || r.name.rfind("step_", 0) == 0;
+    const bool signed_level = r.name.rfind("push_", 0) == 0 || r.name.rfind("slope_", 0) == 0 ||
+                              r.name.rfind("step_", 0) == 0 || r.name == "payload";
+    if (r.name == "payload" && (r.lo <= -100 || r.hi > 1000)) return fail("payload must lie in (-100, 1000] % of the trunk mass");
+    if (r.name == "contact_noise" && r.hi > 1) return fail("a flip probability is at most 1");
     const bool scale = r.name == "friction" || r.name == "ground_stiffness" || r.name == "torque_limit";
     if (!signed_level && (scale ? r.lo <= 0 : r.lo < 0)) return fail(scale ? "lo must be > 0" : "lo must be >= 0");
     if (r.name == "step_up" || r.name == "step_down" || r.name == "roughness") ++ground_kinds;
@@ -188,7 +196,9 @@ std::vector<StressScenario> StressScenarios(double mass, double h) {
           {"torque_limit", "x effort", 1.0, 0.05, true},
           {"joint_noise", "rad", 0, 0.2, false},
           {"imu_noise", "rad", 0, 0.3, false},
-          {"latency", "ms", 0, 60, false}};
+          {"latency", "ms", 0, 60, false},
+          {"contact_noise", "flip prob.", 0, 0.5, false},
+          {"payload", "% trunk mass", 0, 100, false}};
 }
 
 StressReport RunStress(std::shared_ptr<const RobotModel> model, const PlantParams& plant, const TrotPolicy& policy,

@@ -11,7 +11,8 @@
 // What a seed varies (run k of seed s is a pure function of (policy, scenario, level, s)): the
 // push's phase in the gait (start at settle + U[0, 1) strides), the step's place (x0 + U[0, 1)
 // stride lengths), the rough ground's sample, the sensor noise's stream, and for the other
-// scenarios the start perturbation (TrotRunOptions::seed).
+// scenarios the start perturbation (TrotRunOptions::seed); the contact flags' flips come from the
+// noise stream too.
 //
 // Ranges are set from the robot (its mass m and hip height h, gait/robot_defaults.h), so one
 // suite serves every robot:
@@ -25,8 +26,12 @@
 //   joint_noise                 rad sd on the joint angles (rates 10/s times it), up to 0.2
 //   imu_noise                   rad sd on roll/pitch/yaw (gyro 10/s times it), up to 0.3
 //   latency                     ms of measurement delay, up to 60
-// (a payload scenario waits for the controller to keep a dynamics model of its own: today it
-// reads the plant's, so it would know the payload.)
+//   contact_noise               probability that a foot's contact flag reads wrong, per foot and
+//                               tick (the WCPG's touch-down coupling, the phase estimator and the
+//                               stance inverse dynamics read the flags), up to 0.5
+//   payload                     % of the trunk's mass added to it, unknown to the controller (its
+//                               inverse dynamics run on a model of the nominal robot), up to 100
+// (learn.randomize also takes a negative payload: a lighter trunk than the model's.)
 #pragma once
 
 #include <memory>

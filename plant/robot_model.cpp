@@ -41,6 +41,18 @@ double RobotModel::TotalMass() const {
   return m;
 }
 
+RobotModel WithTrunkPayload(const RobotModel& model, double fraction) {
+  Require(std::isfinite(fraction) && fraction > -1 && fraction <= 10,
+          "payload must be a fraction of the trunk mass in (-1, 10], got " + std::to_string(fraction));
+  Require(!model.bodies.empty() && model.bodies[0].mass > 0,
+          "payload: the trunk (root link '" + (model.bodies.empty() ? std::string() : model.bodies[0].link) +
+              "') has no mass to scale");
+  RobotModel out = model;
+  out.bodies[0].mass *= 1 + fraction;
+  out.bodies[0].inertia_com_B *= 1 + fraction;
+  return out;
+}
+
 std::vector<int> RobotModel::JointBodies() const {
   std::vector<int> out;
   for (int i = 0; i < static_cast<int>(bodies.size()); ++i)

@@ -96,6 +96,11 @@ struct RobotModel {
   std::pair<int, SimTK::Transform> LinkFrame(const std::string& link) const;
 };
 
+/// The robot carrying a payload on its trunk: the root body's mass and its inertia about the
+/// COM times (1 + fraction), centre of mass unchanged (a load spread like the trunk itself, e.g.
+/// 0.2 = 20% more trunk mass). Throws Error unless -1 < fraction <= 10 and the root has mass.
+RobotModel WithTrunkPayload(const RobotModel& model, double fraction);
+
 /// Bounds a URDF must keep, far beyond any real robot, so that a malformed or hostile file is
 /// refused in milliseconds with a named error instead of crashing or hanging the parsers and
 /// Simbody (a real quadruped: 10-40 links, 5 levels of XML, names of a few dozen characters).

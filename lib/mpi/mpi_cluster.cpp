@@ -305,6 +305,15 @@ MpiSession::MpiSession(int* argc, char*** argv) {
 
 MpiSession::~MpiSession() {
   if (!started_) return;
+  if (size_ > 1) {
+    // Wait for the others (the lead may still be writing its report) without spinning a core:
+    // MPI_Finalize's own barrier busy-waits.
+    MPI_Request req;
+    if (MPI_Ibarrier(MPI_COMM_WORLD, &req) == MPI_SUCCESS) {
+      Backoff backoff;
+      for (int done = 0; MPI_Test(&req, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && !done;) backoff.Wait();
+    }
+  }
   SetClusterBackend(nullptr);
   delete g_mpi;
   g_mpi = nullptr;

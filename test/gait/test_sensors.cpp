@@ -57,5 +57,67 @@ TEST(Sensors, LatencyIsFelt) {
   EXPECT_THROW(Trot(o), Error);
 }
 
+// Contact flags that read wrong: a pure function of the noise seed, drawn after the other noises
+// (a joint-noise run keeps its draws when flips are added on top... and the flips change it).
+TEST(Sensors, ContactFlipsAreAPureFunctionOfTheirSeed) {
+  const TrotSummary exact = Trot(Options());
+  TrotRunOptions o = Options();
+  o.contact_flip = 0.02;
+  const TrotSummary a = Trot(o), b = Trot(o);
+  o.noise_seed = 2;
+  const TrotSummary c = Trot(o);
+  EXPECT_EQ(a.mean_speed, b.mean_speed);
+  EXPECT_EQ(a.pitch_roll_var, b.pitch_roll_var);
+  EXPECT_NE(a.pitch_roll_var, c.pitch_roll_var);
+  EXPECT_NE(a.pitch_roll_var, exact.pitch_roll_var);
+  o.contact_flip = 0;
+  EXPECT_EQ(Trot(o).pitch_roll_var, exact.pitch_roll_var) << "no flips: the exact run";
+  o.contact_flip = 1.5;
+  EXPECT_THROW(Trot(o), Error);
+}
+
+// WithTrunkPayload: the trunk's mass and inertia scale, nothing else moves.
+TEST(Payload, ScalesTheTrunkOnly) {
+  const RobotModel& m = *Hyq();
+  const RobotModel p = WithTrunkPayload(m, 0.25);
+  EXPECT_DOUBLE_EQ(p.bodies[0].mass, 1.25 * m.bodies[0].mass);
+  EXPECT_DOUBLE_EQ(p.TotalMass(), m.TotalMass() + 0.25 * m.bodies[0].mass);
+  EXPECT_EQ(p.bodies[0].com_B, m.bodies[0].com_B);
+  EXPECT_DOUBLE_EQ(p.bodies[0].inertia_com_B(1, 1), 1.25 * m.bodies[0].inertia_com_B(1, 1));
+  for (size_t b = 1; b < m.bodies.size(); ++b) EXPECT_EQ(p.bodies[b].mass, m.bodies[b].mass);
+  EXPECT_THROW(WithTrunkPayload(m, -1.0), Error);
+  EXPECT_THROW(WithTrunkPayload(m, std::nan("")), Error);
+}
+
+// The controller's own dynamics model (a nominal plant set to the measured state) gives the
+// plant's inverse dynamics: with a payload of 1e-12 the run equals the one without (where the
+// controller reads the plant itself) to far below what a control tick moves.
+TEST(Payload, TheControllersModelAtTheMeasuredStateIsThePlants) {
+  const TrotSummary plain = Trot(Options());
+  TrotRunOptions o = Options();
+  o.payload = 1e-12;
+  const TrotSummary model = Trot(o);
+  EXPECT_NEAR(model.mean_speed, plain.mean_speed, 1e-7);
+  EXPECT_NEAR(model.cot, plain.cot, 1e-7);
+  EXPECT_NEAR(model.pitch_roll_var, plain.pitch_roll_var, 1e-9);
+  EXPECT_FALSE(model.fell);
+}
+
+// A payload the controller does not know: the robot weighs m g + f m_trunk g (closed form), and
+// it trots lower, because its inverse dynamics support the nominal weight only and the joint
+// loops give way under the rest (a controller that knew the load would hold the height).
+TEST(Payload, IsCarriedAndFeltButNotKnown) {
+  const double m_trunk = Hyq()->bodies[0].mass, g = 9.81;
+  const TrotSummary plain = Trot(Options());
+  TrotRunOptions o = Options();
+  o.payload = 0.3;
+  const TrotSummary loaded = Trot(o);
+  EXPECT_NEAR(loaded.weight - plain.weight, 0.3 * m_trunk * g, 1e-3 * plain.weight);
+  EXPECT_FALSE(loaded.fell);
+  EXPECT_LT(loaded.standing_height, plain.standing_height) << "more sag under an unknown load";
+  o.payload = -1;
+  EXPECT_THROW(Trot(o), Error);
+}
+
 }  // namespace
 }  // namespace gaitlab
