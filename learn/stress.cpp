@@ -197,7 +197,7 @@ std::vector<StressScenario> StressScenarios(double mass, double h) {
           {"joint_noise", "rad", 0, 0.2, false},
           {"imu_noise", "rad", 0, 0.3, false},
           {"latency", "ms", 0, 60, false},
-          {"contact_noise", "flip prob.", 0, 0.5, false},
+          {"contact_noise", "flip prob.", 0, 1.0, false},
           {"payload", "% trunk mass", 0, 100, false}};
 }
 

@@ -28,7 +28,7 @@
 //   latency                     ms of measurement delay, up to 60
 //   contact_noise               probability that a foot's contact flag reads wrong, per foot and
 //                               tick (the WCPG's touch-down coupling, the phase estimator and the
-//                               stance inverse dynamics read the flags), up to 0.5
+//                               stance inverse dynamics read the flags), up to 1 (every flag inverted)
 //   payload                     % of the trunk's mass added to it, unknown to the controller (its
 //                               inverse dynamics run on a model of the nominal robot), up to 100
 // (learn.randomize also takes a negative payload: a lighter trunk than the model's.)

@@ -1,5 +1,7 @@
 // gaitlab simulate: one trot run with the default (RCF) policy, a learned one, or a gait table's.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstdint>
 #include <limits>
@@ -10,6 +12,7 @@
 #include "gait/robot_defaults.h"
 #include "gait/trot_sim.h"
 #include "learn/replay.h"
+#include "learn/stress.h"
 #include "lib/atomic_file.h"
 #include "lib/format.h"
 #include "plant/terrain.h"
@@ -19,7 +22,7 @@ namespace gaitlab::cli {
 void RegisterSimulate(CLI::App& root) {
   struct Args : RobotArgs {
     double speed = 1.0, duration = 10.0, froude = -1;
-    std::string params_file, table_file, out, html;
+    std::string params_file, table_file, out, html, disturb;
     uint64_t seed = 0;
     std::vector<double> push;
   };
@@ -38,6 +41,9 @@ void RegisterSimulate(CLI::App& root) {
   cmd->add_option("--html", args->html, "3-D replay page of the run (one self-contained HTML file)");
   cmd->add_option("--push", args->push, "T,Fx,Fy,DUR: push the trunk with (Fx,Fy) N from T s for DUR s")
       ->delimiter(',')->expected(4);
+  cmd->add_option("--disturb", args->disturb,
+                  "NAME=LEVEL: the gaitlab stress run of scenario NAME at LEVEL for seed --seed (>= 1; default 1), "
+                  "e.g. payload=20 or push_lateral=80 (to look at a stress failure)");
   cmd->footer("Parameter groups for --config/--set: contact, ground, limits, sim, trot, wcpg, gains.");
   cmd->callback([args] {
     auto model = args->LoadModel();
@@ -47,11 +53,28 @@ void RegisterSimulate(CLI::App& root) {
     Require(args->speed <= 3, "--froude: the speed it gives is above 3 m/s");
     TrotPolicy policy = LoadTrotPolicy(*model, legs, args->speed, args->params_file, args->table_file);
     TrotParams trot;
-    const PlantParams params = args->LoadTrotParams(defaults, &policy, &trot);
+    PlantParams params = args->LoadTrotParams(defaults, &policy, &trot);
     TrotRunOptions opt;
     opt.duration = args->duration;
     opt.target_speed = args->speed;
     opt.seed = args->seed;
+    if (!args->disturb.empty()) {
+      // Exactly the suite's run (learn/stress.h PrepareStressRun): its settle time, start and draws.
+      const size_t eq = args->disturb.find('=');
+      Require(eq != std::string::npos, "--disturb: expected NAME=LEVEL, got '" + args->disturb + "'");
+      const std::string name = args->disturb.substr(0, eq), value = args->disturb.substr(eq + 1);
+      char* end = nullptr;
+      const double level = std::strtod(value.c_str(), &end);
+      Require(!value.empty() && *end == 0 && std::isfinite(level), "--disturb: '" + value + "' is not a number");
+      const std::vector<StressScenario> known = StressScenarios(defaults.measures.mass, defaults.measures.hip_height);
+      auto it = std::find_if(known.begin(), known.end(), [&](const StressScenario& s) { return s.name == name; });
+      Require(it != known.end(), "--disturb: unknown scenario '" + name + "' (the names of gaitlab stress --scenarios)");
+      StressOptions so;
+      so.speed = args->speed;
+      so.duration = args->duration;
+      PrepareStressRun(*it, level, static_cast<int>(std::max<uint64_t>(1, std::min<uint64_t>(args->seed, 1000000))), so,
+                       defaults.measures.hip_height, policy, &params, &opt);
+    }
     opt.csv_path = args->out;
     if (!args->push.empty()) {
       opt.push_time = args->push[0];
