@@ -547,13 +547,10 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
       [&](int) {
         if (progress) progress->RolloutDone(u, n_jobs);
       });
-  std::vector<TrotCostTerms> terms(n_jobs);
-  std::vector<TrotSummary> summaries(n_jobs);
-  for (int i = 0; i < n_jobs; ++i) terms[i] = outcomes[i].terms, summaries[i] = outcomes[i].summary;
   st->rollouts_run += n_jobs;
   if (!st->have_weights) {
-    Require(!terms[0].fell, [&] {
-      const TrotSummary& s0 = summaries[0];
+    Require(!outcomes[0].terms.fell, [&] {
+      const TrotSummary& s0 = outcomes[0].summary;
       // A rollout fails by falling or by its plant step failing (TrotCostTerms::fell, trot_cost.cpp).
       const std::string why = s0.status != StepStatus::kOk
                                   ? std::string(StepStatusName(s0.status)) + ": " + s0.message
@@ -561,21 +558,21 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
       return "the initial policy fails at " + Fmt("%.2f", options_.speed) + " m/s (" + why +
              "); start from another policy (--params) or another speed";
     });
-    st->initial_terms = terms[0];
+    st->initial_terms = outcomes[0].terms;
     st->weights = TrotCostWeights::Normalised(st->initial_terms, options_.fall_penalty);
     st->have_weights = true;
   }
   // Falls with no steady part to measure take the initial policy's terms (see trot_cost.h).
   auto weigh = [&](int i) {
-    TrotCostTerms t = terms[i];
-    if (t.fell && !TermsMeasurable(summaries[i], options_.settle)) CopyMeasuredTerms(st->initial_terms, &t);
+    TrotCostTerms t = outcomes[i].terms;
+    if (t.fell && !TermsMeasurable(outcomes[i].summary, options_.settle)) CopyMeasuredTerms(st->initial_terms, &t);
     return WeighCost(t, st->weights);
   };
   LearningCurveRow row;
   row.update = u;
   row.cost = weigh(0);
-  row.mean_speed = summaries[0].mean_speed;
-  row.cot = summaries[0].cot;
+  row.mean_speed = outcomes[0].summary.mean_speed;
+  row.cot = outcomes[0].summary.cot;
   if (!last) {
     std::vector<Pi2RolloutCost> costs(samples.size());
     for (size_t k = 0; k < samples.size(); ++k) {

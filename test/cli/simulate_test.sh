@@ -45,5 +45,20 @@ assert 0.02 < vl - v0 < dv and 0.02 < v0 - vr < dv, (v0, vl, vr)"
 
 # bad values of --push and a trajectory file that cannot be written
 expect_error "simulate --push with a negative duration" "push" "$G" simulate --duration 0.1 --push 0.05,0,10,-1
+# --disturb: the stress suite's run of a scenario; at level 0 a push is no push, so the run is
+# `simulate --seed 1` itself (the suite's settle time, 2 s from 4 s on, and start); a payload of 40% changes it
+"$G" simulate --duration 4 --seed 1 --json >"$T/d_plain.json" &&
+  "$G" simulate --duration 4 --seed 1 --disturb push_lateral=0 --json >"$T/d_zero.json" &&
+  "$G" simulate --duration 4 --seed 1 --disturb payload=40 --json >"$T/d_load.json"
+check "simulate --disturb: level 0 is the plain run, a payload is felt" python3 -c "
+import json
+a, b, c = (json.load(open('$T/d_%s.json' % k)) for k in ('plain', 'zero', 'load'))
+for d in (a, b, c): d.pop('rtf')
+assert a == b, [k for k in a if a[k] != b[k]]
+assert c['mean_speed'] != a['mean_speed'] and c['cot'] != a['cot'], (a['cot'], c['cot'])"
+expect_error "simulate --disturb with an unknown scenario" "unknown scenario 'lava'" "$G" simulate --duration 0.1 --disturb lava=1
+expect_error "simulate --disturb without a level" "expected NAME=LEVEL" "$G" simulate --duration 0.1 --disturb payload
+expect_error "simulate --disturb with a bad level" "'ten' is not a number" "$G" simulate --duration 0.1 --disturb payload=ten
+expect_error "simulate --disturb payload=-100" "payload" "$G" simulate --duration 0.1 --disturb payload=-100
 expect_error "simulate --out into a missing folder" "$T/no/such/dir" "$G" simulate --duration 0.1 --out "$T/no/such/dir/t.csv"
 finish
