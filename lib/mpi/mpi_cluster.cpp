@@ -102,6 +102,25 @@ void Archive(A& a, Results& x) {
   a(x.batch, x.results, x.errors);
 }
 
+// Joins a batch's threads however the scope ends (after `stop` tells them to finish), so an error
+// of the MPI exchange reaches the caller instead of std::terminate.
+class Joiner {
+ public:
+  explicit Joiner(std::function<void()> stop) : stop_(std::move(stop)) {}
+  ~Joiner() { Join(); }
+  std::vector<std::thread>& threads() { return threads_; }
+  void Join() {
+    if (threads_.empty()) return;
+    stop_();
+    for (std::thread& th : threads_) th.join();
+    threads_.clear();
+  }
+
+ private:
+  std::function<void()> stop_;
+  std::vector<std::thread> threads_;
+};
+
 // Runs item i into (bytes, error message).
 void RunItem(const std::function<std::string(int)>& fn, int i, std::string* bytes, std::string* error) {
   try {
@@ -154,9 +173,9 @@ class MpiBackend : public ClusterBackend {
       ++finished;
     };
     // The lead's own threads take items from the same counter as the workers.
-    std::vector<std::thread> pool;
+    Joiner pool([&] {});  // they stop by themselves once the counter passes n
     for (int k = 0; k < t; ++k)
-      pool.emplace_back([&] {
+      pool.threads().emplace_back([&] {
         for (int i = next++; i < n; i = next++) {
           RunItem(fn, i, &(*results)[i], &(*errors)[i]);
           finish(i);
@@ -172,6 +191,14 @@ class MpiBackend : public ClusterBackend {
     Backoff backoff;
     std::string bytes;
     int from = 0;
+    struct StopOnError {  // an exception below: no new items for the lead's threads
+      std::atomic<int>& next;
+      int n;
+      bool done = false;
+      ~StopOnError() {
+        if (!done) next = n;
+      }
+    } stop_on_error{next, n};
     while (!(finished == n && all_closed())) {
       if (!TryReceive(MPI_ANY_SOURCE, kTagRequest, &bytes, &from)) {
         backoff.Wait();
@@ -192,7 +219,8 @@ class MpiBackend : public ClusterBackend {
       if (a.index >= n) a.index = -1, ++closed[from];
       Send(ToBytes(a), from, kTagAssign);
     }
-    for (std::thread& th : pool) th.join();
+    stop_on_error.done = true;
+    pool.Join();
     const std::string all = ToBytes(Results{batch_, *results, *errors});
     for (int w = 1; w < size_; ++w) Send(all, w, kTagResults);
   }
@@ -205,9 +233,15 @@ class MpiBackend : public ClusterBackend {
     std::deque<int> todo;
     std::vector<Request> done;
     bool stop = false;
-    std::vector<std::thread> pool;
+    Joiner pool([&] {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        stop = true;
+      }
+      cv.notify_all();
+    });
     for (int k = 0; k < t; ++k)
-      pool.emplace_back([&] {
+      pool.threads().emplace_back([&] {
         for (;;) {
           int i = -1;
           {
@@ -256,12 +290,7 @@ class MpiBackend : public ClusterBackend {
         backoff.Wait();
       }
     }
-    {
-      std::lock_guard<std::mutex> lock(m);
-      stop = true;
-    }
-    cv.notify_all();
-    for (std::thread& th : pool) th.join();
+    pool.Join();
     Results all = FromBytes<Results>(Receive(0, kTagResults), "MPI results from the lead");
     Require(all.batch == batch_ && all.results.size() == results->size(), "MPI: the lead's results are for another batch");
     *results = std::move(all.results);
