@@ -70,7 +70,7 @@ killed_worker)
     sleep 0.1
   done
   victim=""
-  for p in $(pgrep -f "gaitlab learn"); do
+  for p in $(pgrep -f -- "--out $T/cut"); do  # this job's ranks only (another test may run mpirun beside it)
     tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=2 && victim=$p
   done
   [ -n "$victim" ] && kill -9 "$victim"
