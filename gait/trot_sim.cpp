@@ -195,6 +195,26 @@ class Sensors {
   std::vector<RobotMeasurement> ring_;
 };
 
+// The controller's torques for tick k: it reads the plant itself when the measurement is exact and
+// there is no payload; otherwise it reads the measurement, and with a payload its dynamics model is
+// `known` (the nominal robot) set to the measured state.
+const Vector& Control(const Plant& plant, TrotController& ctrl, Sensors& sensors, double contact_force, long k,
+                      Plant* known, RobotMeasurement* exact) {
+  if (!known && sensors.Exact()) return ctrl.Compute(plant);
+  const RobotMeasurement* m = exact;
+  if (sensors.Exact()) {
+    MeasureRobot(plant, ctrl.LegSet(), contact_force, exact);
+  } else {
+    m = &sensors.Read(plant, ctrl, contact_force, k);
+  }
+  if (!known) return ctrl.Compute(*m, plant);
+  known->SetBasePose(m->X_GB);
+  known->SetBaseVelocity(m->V_GB);
+  known->SetJointPositions(m->q);
+  known->SetJointVelocities(m->qd);
+  return ctrl.Compute(*m, *known);
+}
+
 // Counters: what the controller and the plant clamped on this tick.
 void CountClamps(const Plant& plant, const TrotController& ctrl, TrotSummary* s) {
   s->ik_unreachable += ctrl.Diagnostics().ik_unreachable;
@@ -278,23 +298,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
       const bool on = t >= opt.push_time && t < opt.push_time + opt.push_duration;
       plant.SetBaseExternalForce(on ? opt.push_force : Vec3(0));
     }
-    const Vector* tau_ptr;
-    if (!known) {
-      tau_ptr = sensors.Exact() ? &ctrl.Compute(plant) : &ctrl.Compute(sensors.Read(plant, ctrl, trot_params.contact_force, k), plant);
-    } else {
-      const RobotMeasurement* m = &exact;
-      if (sensors.Exact()) {
-        MeasureRobot(plant, ctrl.LegSet(), trot_params.contact_force, &exact);
-      } else {
-        m = &sensors.Read(plant, ctrl, trot_params.contact_force, k);
-      }
-      known->SetBasePose(m->X_GB);
-      known->SetBaseVelocity(m->V_GB);
-      known->SetJointPositions(m->q);
-      known->SetJointVelocities(m->qd);
-      tau_ptr = &ctrl.Compute(*m, *known);
-    }
-    const Vector& tau = *tau_ptr;
+    const Vector& tau = Control(plant, ctrl, sensors, trot_params.contact_force, k, known.get(), &exact);
     const StepResult sr = plant.Step(tau);
     if (!sr.ok()) {
       s.status = sr.status;

@@ -183,6 +183,17 @@ void Randomization::Apply(uint64_t seed, double hip_height, const TrotPolicy& po
   }
 }
 
+const StressScenario& FindStressScenario(const std::vector<StressScenario>& all, const std::string& name,
+                                         const std::string& who) {
+  const auto it = std::find_if(all.begin(), all.end(), [&](const StressScenario& s) { return s.name == name; });
+  if (it == all.end()) {
+    std::string known;
+    for (const StressScenario& s : all) known += (known.empty() ? "" : ", ") + s.name;
+    throw Error(who + ": unknown scenario '" + name + "' (known: " + known + ")");
+  }
+  return *it;
+}
+
 std::vector<StressScenario> StressScenarios(double mass, double h) {
   return {{"push_lateral", "N s", 0, 3.0 * mass, false},
           {"push_forward", "N s", 0, 3.0 * mass, false},
@@ -210,15 +221,7 @@ StressReport RunStress(std::shared_ptr<const RobotModel> model, const PlantParam
   if (o.scenarios.empty()) {
     chosen = all;
   } else {
-    for (const std::string& name : o.scenarios) {
-      const auto it = std::find_if(all.begin(), all.end(), [&](const StressScenario& s) { return s.name == name; });
-      if (it == all.end()) {
-        std::string known;
-        for (const StressScenario& s : all) known += (known.empty() ? "" : ", ") + s.name;
-        throw Error("stress: unknown scenario '" + name + "' (known: " + known + ")");
-      }
-      chosen.push_back(*it);
-    }
+    for (const std::string& name : o.scenarios) chosen.push_back(FindStressScenario(all, name, "stress"));
   }
   StressReport rep;
   TrotRunOptions nominal;

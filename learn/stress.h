@@ -60,6 +60,10 @@ void Archive(A& a, StressScenario& s) {
 /// The scenarios and their ranges for a robot of mass m (kg) and hip height h (m).
 std::vector<StressScenario> StressScenarios(double mass, double hip_height);
 
+/// The scenario named `name` in `all`; throws Error "WHO: unknown scenario 'NAME' (known: ...)".
+const StressScenario& FindStressScenario(const std::vector<StressScenario>& all, const std::string& name,
+                                         const std::string& who);
+
 /// Applies scenario `name` at `level` to one run: `seed` (>= 1) picks the rough ground's sample
 /// and the noise stream, u in [0, 1) the push's gait phase and the step's place. A negative
 /// level of a push pushes the other way; of slope_up, slopes down. Throws naming an unknown name.

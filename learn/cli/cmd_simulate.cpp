@@ -67,12 +67,11 @@ void RegisterSimulate(CLI::App& root) {
       const double level = std::strtod(value.c_str(), &end);
       Require(!value.empty() && *end == 0 && std::isfinite(level), "--disturb: '" + value + "' is not a number");
       const std::vector<StressScenario> known = StressScenarios(defaults.measures.mass, defaults.measures.hip_height);
-      auto it = std::find_if(known.begin(), known.end(), [&](const StressScenario& s) { return s.name == name; });
-      Require(it != known.end(), "--disturb: unknown scenario '" + name + "' (the names of gaitlab stress --scenarios)");
+      const StressScenario& sc = FindStressScenario(known, name, "--disturb");
       StressOptions so;
       so.speed = args->speed;
       so.duration = args->duration;
-      PrepareStressRun(*it, level, static_cast<int>(std::max<uint64_t>(1, std::min<uint64_t>(args->seed, 1000000))), so,
+      PrepareStressRun(sc, level, static_cast<int>(std::max<uint64_t>(1, std::min<uint64_t>(args->seed, 1000000))), so,
                        defaults.measures.hip_height, policy, &params, &opt);
     }
     opt.csv_path = args->out;
