@@ -75,7 +75,7 @@ LearningCurveRow RowFromJson(const Json& j, const TrotCostWeights& w) {
   return r;
 }
 
-uint64_t StartSeed(int seed, int update, int rollout) {
+uint64_t RolloutSeed(int seed, int update, int rollout) {
   // Distinct and non-zero for every (seed, update, rollout) with update, rollout < 2^20.
   return 1 + ((static_cast<uint64_t>(static_cast<uint32_t>(seed)) << 40) |
               (static_cast<uint64_t>(update) << 20) | static_cast<uint64_t>(rollout));
@@ -103,7 +103,7 @@ bool LearnOptions::Learns(int group) const {
 bool LearnOptions::IsValid(std::string* why) const {
   // Fields only the learner has, then the PI2 options they map to, named as learn.<field>.
   if (!std::isfinite(speed) || speed < 0 || speed > 3) return Fail(why, "learn.speed must be in [0, 3] m/s");
-  // Start seeds and sample streams hold update and rollout in 20 bits each (StartSeed).
+  // Start seeds and sample streams hold update and rollout in 20 bits each (RolloutSeed).
   if (updates < 1 || updates > 100000) return Fail(why, "learn.updates must be in [1, 100000]");
   if (rollouts < 2 || rollouts > 10000) return Fail(why, "learn.rollouts must be in [2, 10000]");
   if (reused < -1 || 2 * reused > rollouts) return Fail(why, "learn.reused must be -1 (half) or in [0, rollouts/2]");
@@ -328,8 +328,14 @@ Json TrotLearner::Config() const {
               {"initial_policy", initial_.ToJsonValue()}};
 }
 
+uint64_t TrotLearner::StartSeed(int update, int rollout) const { return RolloutSeed(options_.seed, update, rollout); }
+
+uint64_t TrotLearner::DisturbanceSeed(int update, int rollout) const {
+  return RolloutSeed(options_.seed, update, options_.randomize_shared ? 0 : rollout);
+}
+
 TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed, const TrotCostWeights& w,
-                              const TrotCostTerms* fallback, TrotSummary* summary) const {
+                              const TrotCostTerms* fallback, TrotSummary* summary, uint64_t disturbance_seed) const {
   TrotRunOptions ro;
   ro.duration = options_.episode;
   ro.settle_time = options_.settle;
@@ -341,7 +347,8 @@ TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed,
   try {
     const TrotPolicy policy = space_.ToPolicy(theta);
     PlantParams plant = plant_;
-    if (start_seed != 0 && !randomization_.empty()) randomization_.Apply(start_seed, hip_height_, policy, &plant, &ro);
+    if (disturbance_seed != 0 && !randomization_.empty())
+      randomization_.Apply(disturbance_seed, hip_height_, policy, &plant, &ro);
     s = RunTrot(model_, plant, policy, trot_, ro);
     t = TermsFromSummary(s, options_.speed, options_.episode, options_.settle, fallback);
     // A joint far outside its range (beyond the compliant stop) counts as a failure.
@@ -539,8 +546,8 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
         const bool noiseless = i == 0;
         if (!noiseless && !samples[i - 1].needs_evaluation) return r;
         const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
-        r.terms = Rollout(theta, noiseless ? 0 : StartSeed(options_.seed, u, i - 1), TrotCostWeights{}, nullptr,
-                          &r.summary)
+        r.terms = Rollout(theta, noiseless ? 0 : StartSeed(u, i - 1), TrotCostWeights{}, nullptr, &r.summary,
+                          noiseless ? 0 : DisturbanceSeed(u, i - 1))
                       .raw;
         return r;
       },

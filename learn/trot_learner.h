@@ -95,6 +95,7 @@ struct LearnOptions {
   int snapshot_every = 10;
   double validate = 20.0;
   std::string randomize;
+  bool randomize_shared = false;
   /// Not a parameter (not in the config group, nor in the checkpoint's settings): called in
   /// order after every update; the run stops after the update at which one returns kStop.
   std::vector<LearnCallback> callbacks;
@@ -129,6 +130,10 @@ struct LearnOptions {
     v("randomize", randomize,
       "disturbances of each exploration rollout, drawn from (seed, update, rollout): name=lo:hi,... over the "
       "gaitlab stress scenarios (e.g. push_lateral=-40:40,roughness=0:0.01); the noiseless rollout stays undisturbed");
+    v("randomize_shared", randomize_shared,
+      "every exploration rollout of one update meets the same disturbance draw, from (seed, update): common "
+      "random numbers, so the rollouts' costs differ by their parameters rather than by their draws (start "
+      "perturbations stay per rollout)");
   }
   /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
@@ -192,9 +197,16 @@ class TrotLearner {
   /// ETA on stderr.  LearnOptions::callbacks are called after every update.
   LearnResult Run(const std::string& out_dir, bool resume, int threads, bool progress = true) const;
 
-  /// Cost of one rollout of `theta` (0: noiseless start; else the start perturbation seed).
+  /// Cost of one rollout of `theta`.  `start_seed`: 0 = exact start, else the start perturbation's
+  /// seed; `disturbance_seed`: 0 = undisturbed, else the seed of learn.randomize's draw.
   TrotCost Rollout(const Eigen::VectorXd& theta, uint64_t start_seed, const TrotCostWeights& w,
-                   const TrotCostTerms* fallback, TrotSummary* summary = nullptr) const;
+                   const TrotCostTerms* fallback, TrotSummary* summary = nullptr,
+                   uint64_t disturbance_seed = 0) const;
+  /// The seeds of exploration rollout `rollout` of update `update`: its start perturbation's,
+  /// distinct for every (learn.seed, update, rollout), and its disturbance draw's, the same
+  /// except with learn.randomize_shared, where every rollout of an update shares rollout 0's.
+  uint64_t StartSeed(int update, int rollout) const;
+  uint64_t DisturbanceSeed(int update, int rollout) const;
 
   const TrotParameterSpace& space() const { return space_; }
   /// The validation run of `policy` as Run() makes it (`validate` s from an exact start, or

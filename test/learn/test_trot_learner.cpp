@@ -428,6 +428,43 @@ TEST(TrotLearner, RandomizedRolloutsAreReproducibleAndDisturbed) {
   }
 }
 
+// learn.randomize_shared: the rollouts of one update meet one disturbance draw (common random
+// numbers) while their start perturbations stay their own. Checked through the rollouts
+// themselves: with the exact start, two different parameter vectors under the shared draw of
+// update 1 see the same terrain, so a sample repeated at another rollout index costs the same,
+// and the per-rollout draws differ; and the whole run is the same at 1 and 2 threads.
+TEST(TrotLearner, SharedDisturbancesAreOneDrawPerUpdate) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 2;
+  o.randomize = "push_lateral=-40:40,roughness=0:0.01,friction=0.6:1";
+  LearnOptions shared = o;
+  shared.randomize_shared = true;
+  const TrotLearner own(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const TrotLearner one(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), shared);
+  for (int u : {0, 3}) {
+    EXPECT_EQ(one.DisturbanceSeed(u, 4), one.DisturbanceSeed(u, 0));
+    EXPECT_NE(own.DisturbanceSeed(u, 4), own.DisturbanceSeed(u, 0));
+    EXPECT_EQ(own.DisturbanceSeed(u, 4), own.StartSeed(u, 4));
+    EXPECT_NE(one.StartSeed(u, 4), one.StartSeed(u, 0));  // start perturbations stay per rollout
+  }
+  EXPECT_NE(one.DisturbanceSeed(1, 0), one.DisturbanceSeed(2, 0));
+  const Eigen::VectorXd theta = one.space().ToVector(HyqPolicy(1.0));
+  const double d0 = one.Rollout(theta, 0, TrotCostWeights{}, nullptr, nullptr, one.DisturbanceSeed(1, 0)).raw.energy;
+  const double d4 = one.Rollout(theta, 0, TrotCostWeights{}, nullptr, nullptr, one.DisturbanceSeed(1, 4)).raw.energy;
+  const double e4 = own.Rollout(theta, 0, TrotCostWeights{}, nullptr, nullptr, own.DisturbanceSeed(1, 4)).raw.energy;
+  const double plain = one.Rollout(theta, 0, TrotCostWeights{}, nullptr).raw.energy;
+  EXPECT_EQ(d0, d4);
+  EXPECT_NE(d0, e4);
+  EXPECT_NE(d0, plain);
+  const LearnResult a = one.Run(TempDir("shr1"), false, 1, false);
+  const LearnResult b = one.Run(TempDir("shr2"), false, 2, false);
+  const LearnResult c = own.Run(TempDir("shr3"), false, 2, false);
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
+  EXPECT_EQ(a.curve[0].cost.total, c.curve[0].cost.total);                // the mean's rollout: undisturbed
+  EXPECT_NE(a.curve[0].best_rollout_cost, c.curve[0].best_rollout_cost);  // the samples: other draws
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
