@@ -149,6 +149,8 @@ bool Pi2Options::IsValid(std::string* why) const {
   if (!(covariance_learning_rate > 0 && covariance_learning_rate <= 1))
     return Fail(why, "covariance_learning_rate must be in (0, 1] (got " +
                          FormatNumber(covariance_learning_rate) + ")");
+  if (covariance_per_group && !covariance_adaptation)
+    return Fail(why, "covariance_per_group needs covariance_adaptation = true");
   if (!(covariance_min_stddev_ratio > 0) || !std::isfinite(covariance_min_stddev_ratio))
     return Fail(why, "covariance_min_stddev_ratio must be > 0 (got " +
                          FormatNumber(covariance_min_stddev_ratio) + ")");
@@ -462,9 +464,11 @@ Pi2Optimizer::Step Pi2Optimizer::EpisodicStep(const std::vector<const Pi2Rollout
   }
   st.weights = Pi2Weights(st.costs, options_.eliteness);
   const int n_groups = problem_.num_groups();
+  std::vector<Eigen::VectorXd> group_weights;  // per group, P_g (grouped problems)
   if (n_groups == 1) {
     for (int k = 0; k < k_total; ++k) st.delta += st.weights[k] * eps[k];
   } else {
+    group_weights.assign(n_groups, Eigen::VectorXd::Zero(k_total));
     for (int g = 0; g < n_groups; ++g) {
       if (!GroupActive(g, update_)) continue;
       Eigen::VectorXd gc(k_total);
@@ -476,6 +480,7 @@ Pi2Optimizer::Step Pi2Optimizer::EpisodicStep(const std::vector<const Pi2Rollout
         gc[k] = (r.group_costs.size() == 0 ? r.cost : r.group_costs[g]) + (st.costs[k] - r.cost);
       }
       const Eigen::VectorXd wg = Pi2Weights(gc, options_.eliteness);
+      group_weights[g] = wg;
       for (int k = 0; k < k_total; ++k)
         for (int j = 0; j < n; ++j)
           if (GroupOf(j) == g) st.delta[j] += wg[k] * eps[k][j];
@@ -483,6 +488,24 @@ Pi2Optimizer::Step Pi2Optimizer::EpisodicStep(const std::vector<const Pi2Rollout
   }
   // Covariance estimate (scaled units) from the *fresh* samples only, their weights renormalised:
   // a reused elite sits next to the new mean with a large weight and would collapse it.
+  if (options_.covariance_per_group && n_groups > 1) {
+    st.group_cov_weight = Eigen::VectorXd::Zero(n_groups);
+    for (int g = 0; g < n_groups; ++g) {
+      if (!GroupActive(g, update_)) continue;
+      const Eigen::VectorXd& wg = group_weights[g];
+      for (int k = 0; k < k_total; ++k) {
+        if (wg[k] == 0 || samples_[k].reused) continue;
+        const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
+        for (int a = 0; a < n; ++a) {
+          if (GroupOf(a) != g) continue;
+          for (int b = 0; b < n; ++b)
+            if (GroupOf(b) == g) st.cov_samples(a, b) += wg[k] * e[a] * e[b];
+        }
+        st.group_cov_weight[g] += wg[k];
+      }
+    }
+    return st;
+  }
   for (int k = 0; k < k_total; ++k) {
     if (st.weights[k] == 0) continue;
     if (samples_[k].reused) continue;
@@ -576,7 +599,22 @@ void Pi2Optimizer::ApplyStep(Step* st) {
   const int n = dimension();
   mean_ += st->delta;
   for (int j = 0; j < n; ++j) mean_[j] = std::clamp(mean_[j], problem_.lower[j], problem_.upper[j]);
-  if (options_.covariance_adaptation && st->cov_weight > 0) {
+  if (options_.covariance_adaptation && st->group_cov_weight.size() > 0) {
+    // Per group: its block from its own weights, bounded on its own; no correlation across groups.
+    const double lr = options_.covariance_learning_rate;
+    for (int g = 0; g < st->group_cov_weight.size(); ++g) {
+      if (!(st->group_cov_weight[g] > 0)) continue;
+      std::vector<int> idx, other;
+      for (int j = 0; j < n; ++j) (GroupOf(j) == g ? idx : other).push_back(j);
+      const Eigen::MatrixXd estimate = st->cov_samples(idx, idx) / st->group_cov_weight[g];
+      const Eigen::MatrixXd blended = (1.0 - lr) * Eigen::MatrixXd(scaled_cov_(idx, idx)) + lr * estimate;
+      scaled_cov_(idx, idx) = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
+                                              options_.covariance_max_stddev_ratio * options_.initial_stddev,
+                                              options_.covariance_diagonal_only);
+      scaled_cov_(idx, other).setZero();
+      scaled_cov_(other, idx).setZero();
+    }
+  } else if (options_.covariance_adaptation && st->cov_weight > 0) {
     st->cov_samples /= st->cov_weight;
     const double lr = options_.covariance_learning_rate;
     const Eigen::MatrixXd blended = (1.0 - lr) * scaled_cov_ + lr * st->cov_samples;

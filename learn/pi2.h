@@ -51,6 +51,11 @@
 // estimate because each sits next to the new mean with a large weight and would shrink C towards
 // zero; they do count in the mean.  Then C <- (1 - lr) C + lr C_samples, with its eigenvalues (or
 // diagonal, with covariance_diagonal_only) bounded to [min_ratio, max_ratio]^2 initial_stddev^2.
+// With covariance_per_group (grouped episodic problems), each active group g adapts its own block
+// from its own weights P_g over the fresh samples, C_gg <- (1 - lr) C_gg + lr sum_k P_gk e_kg e_kg^T
+// / sum_k P_gk, bounded per block, and the blocks between groups are zero: a group's exploration
+// follows what its own cost rewards (the gains' torque and energy, not the WCPG's speed), and a
+// held or finished group keeps its block.
 //
 // Parameter groups (episodic mode; Pontón et al. 2014 learn the WCPG and the GAIN parameters
 // together but with different costs, and explore the WCPG set during the first 25 updates only).
@@ -112,6 +117,7 @@ struct Pi2Options {
   bool covariance_adaptation = false;
   double covariance_learning_rate = 0.2;
   bool covariance_diagonal_only = false;
+  bool covariance_per_group = false;
   double covariance_min_stddev_ratio = 0.01;
   double covariance_max_stddev_ratio = 3.0;
   std::string bound_handling = "reflect";
@@ -133,6 +139,8 @@ struct Pi2Options {
     v("covariance_adaptation", covariance_adaptation, "PI2-CMA: adapt Sigma from the weighted samples (schedule unused)");
     v("covariance_learning_rate", covariance_learning_rate, "C <- (1 - lr) C + lr C_samples, lr in (0, 1]");
     v("covariance_diagonal_only", covariance_diagonal_only, "adapt variances only (no correlations)");
+    v("covariance_per_group", covariance_per_group,
+      "grouped problems: adapt each group's block of Sigma from that group's own weights; Sigma is block-diagonal");
     v("covariance_min_stddev_ratio", covariance_min_stddev_ratio,
       "lower bound of the adapted std along any axis, times initial_stddev");
     v("covariance_max_stddev_ratio", covariance_max_stddev_ratio,
@@ -325,6 +333,7 @@ class Pi2Optimizer final : public EpisodicOptimizer {
     Eigen::VectorXd delta;        // move of the mean, parameter units
     Eigen::MatrixXd cov_samples;  // weighted sum of e e^T of the fresh samples, scaled units
     double cov_weight = 0.0;      // sum of the weights in cov_samples
+    Eigen::VectorXd group_cov_weight;  // covariance_per_group: per group, the sum of its weights in its block (0: not adapted)
     Eigen::VectorXd costs, weights;  // per slot, as the summary reports them
     Eigen::MatrixXd step_weights;    // time_dependent: N x K
   };

@@ -142,8 +142,8 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (!ToPi2Options().IsValid(&pi2_why)) return Fail(why, "learn." + pi2_why);
   if (gain_start < 0 || gain_start >= updates)
     return Fail(why, "learn.gain_start must be in [0, learn.updates) (got " + std::to_string(gain_start) + ")");
-  if (optimizer != "pi2" && optimizer != "pi2_cma" && optimizer != "cmaes")
-    return Fail(why, "learn.optimizer must be pi2, pi2_cma or cmaes (got \"" + optimizer + "\")");
+  if (optimizer != "pi2" && optimizer != "pi2_cma" && optimizer != "pi2_cma_groups" && optimizer != "cmaes")
+    return Fail(why, "learn.optimizer must be pi2, pi2_cma, pi2_cma_groups or cmaes (got \"" + optimizer + "\")");
   return true;
 }
 
@@ -161,7 +161,8 @@ Pi2Options LearnOptions::ToPi2Options() const {
   po.noise_schedule = "geometric";
   po.noise_decay = noise_decay;
   po.noise_floor = noise_floor;
-  po.covariance_adaptation = optimizer == "pi2_cma";
+  po.covariance_adaptation = optimizer == "pi2_cma" || optimizer == "pi2_cma_groups";
+  po.covariance_per_group = optimizer == "pi2_cma_groups";
   return po;
 }
 

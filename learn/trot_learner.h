@@ -108,7 +108,8 @@ struct LearnOptions {
     v("reused", reused, "best rollouts carried into the next update, at most rollouts/2 (-1: rollouts/2)");
     v("wcpg_updates", wcpg_updates, "the WCPG set is explored only in the first this-many updates");
     v("optimizer", optimizer,
-      "pi2 (PI^BB with the decay schedule), pi2_cma (PI2 with covariance adaptation) or cmaes (CMA-ES, "
+      "pi2 (PI^BB with the decay schedule), pi2_cma (PI2 with covariance adaptation), pi2_cma_groups (the same, "
+      "each group's covariance block adapted from its own cost's weights) or cmaes (CMA-ES, "
       "learn/cmaes.h: ranks by the total cost, no reuse; noise_decay/floor, eliteness, reused unused)");
     v("gain_start", gain_start,
       "the GAIN set is explored from this update on, its noise schedule starting there (0: from the start, "

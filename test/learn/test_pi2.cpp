@@ -530,6 +530,79 @@ TEST(Pi2, AdaptedCovarianceStaysWithinItsBounds) {
   EXPECT_GT(hi_seen, hi * hi * 0.99) << "the upper bound was reached";
 }
 
+// covariance_per_group: each group's block is the blend of its old block with the estimate from
+// its *own* weights, recomputed here from the samples and the weighting rule's closed form; the
+// blocks between groups are zero (the groups interleave, to catch index mix-ups). With one group
+// it is plain adaptation, bit for bit; without adaptation it is refused by name.
+TEST(Pi2, PerGroupAdaptationUsesEachGroupsOwnWeightsAndIsBlockDiagonal) {
+  Pi2Problem p = ProblemAt(Eigen::Vector4d(0.5, -0.3, 0.2, 0.8));
+  p.scale = Eigen::Vector4d(1.0, 2.0, 0.5, 1.5);
+  p.group_of = {0, 1, 0, 1};
+  Pi2Options o;
+  o.covariance_adaptation = true;
+  o.covariance_per_group = true;
+  o.covariance_learning_rate = 0.3;
+  o.covariance_min_stddev_ratio = 1e-3;
+  o.covariance_max_stddev_ratio = 100;
+  o.reused = 0;
+  o.initial_stddev = 0.5;
+  o.updates = 4;
+  Pi2Optimizer opt(p, o);
+  auto group_cost = [](const Eigen::VectorXd& x, int g) {
+    return g == 0 ? (x[0] + x[2] - 1) * (x[0] + x[2] - 1) + 0.1 * x[0] * x[0] : 3 * (x[1] - 2 * x[3]) * (x[1] - 2 * x[3]);
+  };
+  for (int u = 0; u < 3; ++u) {
+    const std::vector<Pi2Sample> samples = opt.Samples();
+    const Eigen::MatrixXd before = opt.ScaledCovariance();
+    const Eigen::VectorXd mean_before = opt.mean();
+    std::vector<Pi2RolloutCost> costs(samples.size());
+    for (size_t k = 0; k < samples.size(); ++k) {
+      const Eigen::VectorXd& x = samples[k].theta;
+      costs[k].group_costs = Eigen::Vector2d(group_cost(x, 0), group_cost(x, 1));
+      costs[k].cost = costs[k].group_costs.sum();
+    }
+    opt.Update(costs);
+    const Eigen::MatrixXd after = opt.ScaledCovariance();
+    for (int g = 0; g < 2; ++g) {
+      const std::vector<int> idx = g == 0 ? std::vector<int>{0, 2} : std::vector<int>{1, 3};
+      double lo = kInf, hi = -kInf;
+      for (const Pi2RolloutCost& c : costs) lo = std::min(lo, c.group_costs[g]), hi = std::max(hi, c.group_costs[g]);
+      Eigen::Matrix2d estimate = Eigen::Matrix2d::Zero();
+      double wsum = 0;
+      for (size_t k = 0; k < samples.size(); ++k) {
+        const double w = std::exp(-o.eliteness * (costs[k].group_costs[g] - lo) / (hi - lo));
+        Eigen::Vector2d e;
+        for (int a = 0; a < 2; ++a) e[a] = (samples[k].theta[idx[a]] - mean_before[idx[a]]) / p.scale[idx[a]];
+        estimate += w * e * e.transpose();
+        wsum += w;
+      }
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+          const double expected = (1 - 0.3) * before(idx[a], idx[b]) + 0.3 * estimate(a, b) / wsum;
+          EXPECT_NEAR(after(idx[a], idx[b]), expected, 1e-12 * (1 + std::abs(expected))) << u << " " << g;
+        }
+    }
+    for (int a : {0, 2})
+      for (int b : {1, 3}) {
+        EXPECT_EQ(after(a, b), 0.0);
+        EXPECT_EQ(after(b, a), 0.0);
+      }
+  }
+  // One group: the same as plain adaptation.
+  Pi2Options plain = o;
+  plain.covariance_per_group = false;
+  Pi2Optimizer one(ProblemAt(Eigen::Vector2d(-1, 1)), o), ref(ProblemAt(Eigen::Vector2d(-1, 1)), plain);
+  RunEpisodic(&one, Rosenbrock);
+  RunEpisodic(&ref, Rosenbrock);
+  EXPECT_EQ(one.mean(), ref.mean());
+  EXPECT_EQ(one.ScaledCovariance(), ref.ScaledCovariance());
+  Pi2Options bad;
+  bad.covariance_per_group = true;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("covariance_per_group"), std::string::npos) << why;
+}
+
 TEST(Pi2, ReusedSamplesAreThePreviousUpdatesBestInOrderOfCost) {
   for (bool reevaluate : {true, false}) {
     Pi2Options o;
