@@ -465,6 +465,33 @@ TEST(TrotLearner, SharedDisturbancesAreOneDrawPerUpdate) {
   EXPECT_NE(a.curve[0].best_rollout_cost, c.curve[0].best_rollout_cost);  // the samples: other draws
 }
 
+// A checkpoint written before a learn option existed lacks it: it reads as the option's default,
+// so the run resumes (and, cut after update 2, ends where the uninterrupted run does) -- unless
+// the option is now set otherwise, which is refused naming it.
+TEST(TrotLearner, ACheckpointWithoutANewerOptionResumesAtItsDefault) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 3;
+  const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const LearnResult whole = learner.Run(TempDir("old_whole"), false, 2, false);
+  const std::string dir = TempDir("old_cut");
+  LearnOptions cut = o;
+  cut.updates = 2;
+  TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), cut).Run(dir, false, 2, false);
+  Json ck = Json::parse(ReadFile(dir + "/checkpoint.json"));
+  ASSERT_TRUE(ck["config"]["learn"].contains("randomize_shared"));
+  ck["config"]["learn"].erase("randomize_shared");  // as an older build wrote it
+  WriteFileAtomic(dir + "/checkpoint.json", ck.dump());
+  LearnOptions shared = cut;
+  shared.randomize_shared = true;
+  test_util::ExpectErrorNaming(
+      [&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), shared).Run(dir, true, 1, false); },
+      {"checkpoint.json", "config.learn.randomize_shared"});
+  const LearnResult resumed = learner.Run(dir, true, 1, false);  // extends 2 -> 3 updates
+  ASSERT_EQ(resumed.curve.size(), whole.curve.size());
+  EXPECT_EQ(resumed.curve.back().cost.total, whole.curve.back().cost.total);
+  EXPECT_EQ(learner.space().ToVector(resumed.policy), learner.space().ToVector(whole.policy));
+}
+
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
 // thread gives bit-for-bit the two-thread uninterrupted result.
 TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
