@@ -271,6 +271,13 @@ bool Pi2Optimizer::GroupActive(int group, int update) const { return gaitlab::Gr
 
 int Pi2Optimizer::GroupOf(int j) const { return problem_.group_of.empty() ? 0 : problem_.group_of[j]; }
 
+std::vector<int> Pi2Optimizer::GroupIndices(int group, bool complement) const {
+  std::vector<int> idx;
+  for (int j = 0; j < dimension(); ++j)
+    if ((GroupOf(j) == group) != complement) idx.push_back(j);
+  return idx;
+}
+
 Pi2Optimizer::Pi2Optimizer(Pi2Problem problem, Pi2Options options)
     : options_(std::move(options)), problem_(std::move(problem)) {
   Init();
@@ -492,15 +499,12 @@ Pi2Optimizer::Step Pi2Optimizer::EpisodicStep(const std::vector<const Pi2Rollout
     st.group_cov_weight = Eigen::VectorXd::Zero(n_groups);
     for (int g = 0; g < n_groups; ++g) {
       if (!GroupActive(g, update_)) continue;
+      const std::vector<int> idx = GroupIndices(g);
       const Eigen::VectorXd& wg = group_weights[g];
       for (int k = 0; k < k_total; ++k) {
         if (wg[k] == 0 || samples_[k].reused) continue;
-        const Eigen::VectorXd e = eps[k].cwiseQuotient(scale);
-        for (int a = 0; a < n; ++a) {
-          if (GroupOf(a) != g) continue;
-          for (int b = 0; b < n; ++b)
-            if (GroupOf(b) == g) st.cov_samples(a, b) += wg[k] * e[a] * e[b];
-        }
+        const Eigen::VectorXd e = eps[k].cwiseQuotient(scale)(idx);
+        st.cov_samples(idx, idx) += wg[k] * e * e.transpose();
         st.group_cov_weight[g] += wg[k];
       }
     }
@@ -599,28 +603,26 @@ void Pi2Optimizer::ApplyStep(Step* st) {
   const int n = dimension();
   mean_ += st->delta;
   for (int j = 0; j < n; ++j) mean_[j] = std::clamp(mean_[j], problem_.lower[j], problem_.upper[j]);
-  if (options_.covariance_adaptation && st->group_cov_weight.size() > 0) {
-    // Per group: its block from its own weights, bounded on its own; no correlation across groups.
+  if (!options_.covariance_adaptation) return;
+  // C <- (1 - lr) C + lr estimate, bounded: the whole matrix, or each group's own block (with no
+  // correlation across groups).
+  const auto blend = [&](const Eigen::MatrixXd& old, const Eigen::MatrixXd& estimate) {
     const double lr = options_.covariance_learning_rate;
+    return BoundCovariance((1.0 - lr) * old + lr * estimate,
+                           options_.covariance_min_stddev_ratio * options_.initial_stddev,
+                           options_.covariance_max_stddev_ratio * options_.initial_stddev,
+                           options_.covariance_diagonal_only);
+  };
+  if (st->group_cov_weight.size() > 0) {
     for (int g = 0; g < st->group_cov_weight.size(); ++g) {
       if (!(st->group_cov_weight[g] > 0)) continue;
-      std::vector<int> idx, other;
-      for (int j = 0; j < n; ++j) (GroupOf(j) == g ? idx : other).push_back(j);
-      const Eigen::MatrixXd estimate = st->cov_samples(idx, idx) / st->group_cov_weight[g];
-      const Eigen::MatrixXd blended = (1.0 - lr) * Eigen::MatrixXd(scaled_cov_(idx, idx)) + lr * estimate;
-      scaled_cov_(idx, idx) = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
-                                              options_.covariance_max_stddev_ratio * options_.initial_stddev,
-                                              options_.covariance_diagonal_only);
+      const std::vector<int> idx = GroupIndices(g), other = GroupIndices(g, /*complement=*/true);
+      scaled_cov_(idx, idx) = blend(scaled_cov_(idx, idx), st->cov_samples(idx, idx) / st->group_cov_weight[g]);
       scaled_cov_(idx, other).setZero();
       scaled_cov_(other, idx).setZero();
     }
-  } else if (options_.covariance_adaptation && st->cov_weight > 0) {
-    st->cov_samples /= st->cov_weight;
-    const double lr = options_.covariance_learning_rate;
-    const Eigen::MatrixXd blended = (1.0 - lr) * scaled_cov_ + lr * st->cov_samples;
-    scaled_cov_ = BoundCovariance(blended, options_.covariance_min_stddev_ratio * options_.initial_stddev,
-                                  options_.covariance_max_stddev_ratio * options_.initial_stddev,
-                                  options_.covariance_diagonal_only);
+  } else if (st->cov_weight > 0) {
+    scaled_cov_ = blend(scaled_cov_, st->cov_samples / st->cov_weight);
   }
 }
 

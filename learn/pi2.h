@@ -354,6 +354,8 @@ class Pi2Optimizer final : public EpisodicOptimizer {
   double ScheduleStddev(int update) const;
   bool GroupActive(int group, int update) const;
   int GroupOf(int parameter) const;
+  /// The parameters of `group` (or, with complement, those of every other group), in order.
+  std::vector<int> GroupIndices(int group, bool complement = false) const;
 
   Pi2Options options_;
   Pi2Problem problem_;
