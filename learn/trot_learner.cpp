@@ -135,6 +135,9 @@ bool LearnOptions::IsValid(std::string* why) const {
     return Fail(why, "learn.start_noise must be in [0, 0.2] rad");
   if (snapshot_every < 1) return Fail(why, "learn.snapshot_every must be >= 1");
   if (Randomization r; !Randomization::Parse(randomize, &r, why)) return false;
+  if (randomize_draws < 1 || randomize_draws > 16) return Fail(why, "learn.randomize_draws must be in [1, 16]");
+  if (randomize_draws > 1 && randomize.empty())
+    return Fail(why, "learn.randomize_draws > 1 needs learn.randomize (undisturbed draws would all be the same run)");
   if (!std::isfinite(validate) || validate < 0 || (validate > 0 && validate <= settle))
     return Fail(why, "learn.validate must be 0 or longer than learn.settle (s)");
   // Pi2Options::IsValid's reasons start with the field name, which is the same here.
@@ -331,8 +334,15 @@ Json TrotLearner::Config() const {
 
 uint64_t TrotLearner::StartSeed(int update, int rollout) const { return RolloutSeed(options_.seed, update, rollout); }
 
-uint64_t TrotLearner::DisturbanceSeed(int update, int rollout) const {
-  return RolloutSeed(options_.seed, update, options_.randomize_shared ? 0 : rollout);
+uint64_t TrotLearner::DisturbanceSeed(int update, int rollout, int draw) const {
+  const uint64_t base = RolloutSeed(options_.seed, update, options_.randomize_shared ? 0 : rollout);
+  if (draw == 0) return base;
+  // Further draws: the base seed mixed with the draw index (SplitMix64's finaliser), never 0.
+  uint64_t x = base + 0x9e3779b97f4a7c15ull * static_cast<uint64_t>(draw);
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  return x == 0 ? 1 : x;
 }
 
 TrotCost TrotLearner::Rollout(const Eigen::VectorXd& theta, uint64_t start_seed, const TrotCostWeights& w,
@@ -549,18 +559,23 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
   const bool last = opt.done();
   const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
   const Eigen::VectorXd mean = opt.mean();
-  const int n_jobs = 1 + static_cast<int>(samples.size());
+  // Job 0 is the mean; job 1 + k * draws + j is draw j of sample k (learn.randomize_draws).
+  const int draws = options_.randomize_draws;
+  const int n_jobs = 1 + static_cast<int>(samples.size()) * draws;
   // The batch spreads over threads and MPI ranks (lib/cluster.h); each rollout depends only on
-  // (theta, seed), so the results are the same wherever it ran.
+  // (theta, seeds), so the results are the same wherever it ran.
   const std::vector<RolloutOutcome> outcomes = DistributedMap<RolloutOutcome>(
       n_jobs, threads,
       [&](int i) {
         RolloutOutcome r;
-        const bool noiseless = i == 0;
-        if (!noiseless && !samples[i - 1].needs_evaluation) return r;
-        const Eigen::VectorXd& theta = noiseless ? mean : samples[i - 1].theta;
-        r.terms = Rollout(theta, noiseless ? 0 : StartSeed(u, i - 1), TrotCostWeights{}, nullptr, &r.summary,
-                          noiseless ? 0 : DisturbanceSeed(u, i - 1))
+        if (i == 0) {
+          r.terms = Rollout(mean, 0, TrotCostWeights{}, nullptr, &r.summary).raw;
+          return r;
+        }
+        const int k = (i - 1) / draws, j = (i - 1) % draws;
+        if (!samples[k].needs_evaluation) return r;
+        r.terms = Rollout(samples[k].theta, StartSeed(u, k), TrotCostWeights{}, nullptr, &r.summary,
+                          DisturbanceSeed(u, k, j))
                       .raw;
         return r;
       },
@@ -597,10 +612,18 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
     std::vector<Pi2RolloutCost> costs(samples.size());
     for (size_t k = 0; k < samples.size(); ++k) {
       if (!samples[k].needs_evaluation) continue;
-      const TrotCost c = weigh(static_cast<int>(k) + 1);
-      costs[k].cost = c.total;
-      costs[k].group_costs = Eigen::Vector2d(c.wcpg, c.total);
-      if (c.raw.fell) ++row.failed_rollouts;
+      // The sample's cost: the mean over its draws (one draw: that rollout's cost).
+      double total = 0, wcpg = 0;
+      bool fell = false;
+      for (int j = 0; j < draws; ++j) {
+        const TrotCost c = weigh(1 + static_cast<int>(k) * draws + j);
+        total += c.total;
+        wcpg += c.wcpg;
+        fell = fell || c.raw.fell;
+      }
+      costs[k].cost = total / draws;
+      costs[k].group_costs = Eigen::Vector2d(wcpg / draws, total / draws);
+      if (fell) ++row.failed_rollouts;
     }
     const Pi2UpdateSummary sum = opt.Update(costs);
     row.best_rollout_cost = sum.best_cost;
@@ -628,14 +651,7 @@ void TrotLearner::Validate(int threads, LearnResult* result) const {
   result->initial_validation = out[1];
 }
 
-LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int threads, bool show_progress) const {
-  // The job: lock the folder, start or resume, run the updates with a checkpoint after each, validate.
-  Require(!out_dir.empty(), "learn: no output directory");
-  const DirLock lock(out_dir);
-  const CheckpointStore store(out_dir, Config());
-  store.RemoveStaleTemporaries();
-  const auto wall0 = std::chrono::steady_clock::now();
-
+Pi2Problem TrotLearner::Problem() const {
   Pi2Problem problem;
   problem.initial_mean = space_.initial;
   problem.scale = space_.scale;
@@ -647,6 +663,18 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   problem.group_held = {!options_.Learns(TrotParameterSpace::kWcpgGroup),
                         !options_.Learns(TrotParameterSpace::kGainGroup)};
   if (options_.gain_start > 0) problem.group_first_update = {0, options_.gain_start};
+  return problem;
+}
+
+LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int threads, bool show_progress) const {
+  // The job: lock the folder, start or resume, run the updates with a checkpoint after each, validate.
+  Require(!out_dir.empty(), "learn: no output directory");
+  const DirLock lock(out_dir);
+  const CheckpointStore store(out_dir, Config());
+  store.RemoveStaleTemporaries();
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  const Pi2Problem problem = Problem();
   LearnRunState st(options_.optimizer == "cmaes"
                         ? std::unique_ptr<EpisodicOptimizer>(
                               std::make_unique<CmaEsOptimizer>(problem, options_.ToCmaEsOptions()))

@@ -96,6 +96,7 @@ struct LearnOptions {
   double validate = 20.0;
   std::string randomize;
   bool randomize_shared = false;
+  int randomize_draws = 1;
   /// Not a parameter (not in the config group, nor in the checkpoint's settings): called in
   /// order after every update; the run stops after the update at which one returns kStop.
   std::vector<LearnCallback> callbacks;
@@ -135,6 +136,10 @@ struct LearnOptions {
       "every exploration rollout of one update meets the same disturbance draw, from (seed, update): common "
       "random numbers, so the rollouts' costs differ by their parameters rather than by their draws (start "
       "perturbations stay per rollout)");
+    v("randomize_draws", randomize_draws,
+      "disturbance draws per exploration rollout (with learn.randomize): the rollout's cost is the mean of this "
+      "many runs of its parameters, each under its own draw from (seed, update, rollout, draw) and the "
+      "rollout's start perturbation; 1 = one run (shared by every rollout with learn.randomize_shared)");
   }
   /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
@@ -206,10 +211,15 @@ class TrotLearner {
   /// The seeds of exploration rollout `rollout` of update `update`: its start perturbation's,
   /// distinct for every (learn.seed, update, rollout), and its disturbance draw's, the same
   /// except with learn.randomize_shared, where every rollout of an update shares rollout 0's.
+  /// `draw` (0 ... learn.randomize_draws - 1) picks one of a rollout's draws; draw 0 is the one
+  /// a single-draw run uses, every other draw has a seed of its own.
   uint64_t StartSeed(int update, int rollout) const;
-  uint64_t DisturbanceSeed(int update, int rollout) const;
+  uint64_t DisturbanceSeed(int update, int rollout, int draw = 0) const;
 
   const TrotParameterSpace& space() const { return space_; }
+  /// The optimisation problem Run() hands its optimiser: the space's mean, scales, bounds and
+  /// groups, with learn.wcpg_updates, learn.groups and learn.gain_start applied.
+  Pi2Problem Problem() const;
   /// The validation run of `policy` as Run() makes it (`validate` s from an exact start, or
   /// `duration` s when that is > 0), with an observer (e.g. a replay recorder): the same run, so
   /// the same figures, as the result's.

@@ -465,6 +465,68 @@ TEST(TrotLearner, SharedDisturbancesAreOneDrawPerUpdate) {
   EXPECT_NE(a.curve[0].best_rollout_cost, c.curve[0].best_rollout_cost);  // the samples: other draws
 }
 
+// learn.randomize_draws: a sample's cost is the mean of its runs under several draws. Checked
+// against the runs themselves: update 0's samples, drawn again by an optimiser on the learner's problem,
+// are each run under draws 0 and 1 (their seeds from DisturbanceSeed), weighed with the weights
+// normalised on the initial policy's undisturbed run, and the best mean must be the update's best
+// rollout cost (while the best draw-0 cost alone is another number). Draw 0 is the single-draw
+// run's; the run is the same at 1 and 2 threads; the option's bounds are refused naming it.
+TEST(TrotLearner, SeveralDrawsPerRolloutAverageTheirCosts) {
+  LearnOptions o = SmokeOptions();
+  o.updates = 1;
+  o.randomize = "push_lateral=-60:60,roughness=0:0.01,payload=0:30";
+  LearnOptions one_draw = o;
+  o.randomize_draws = 2;
+  const TrotLearner two(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const TrotLearner one(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), one_draw);
+  for (int u : {0, 3})
+    for (int r : {0, 4}) {
+      EXPECT_EQ(two.DisturbanceSeed(u, r, 0), one.DisturbanceSeed(u, r));
+      EXPECT_NE(two.DisturbanceSeed(u, r, 1), two.DisturbanceSeed(u, r, 0));
+      EXPECT_NE(two.DisturbanceSeed(u, r, 1), two.DisturbanceSeed(u, r, 2));
+      EXPECT_NE(two.DisturbanceSeed(u, r, 1), two.DisturbanceSeed(u + 1, r, 1));
+    }
+  const LearnResult a = two.Run(TempDir("draws1"), false, 1, false);
+  const LearnResult b = two.Run(TempDir("draws2"), false, 2, false);
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].cost.total, b.curve[i].cost.total) << i;
+    EXPECT_EQ(a.curve[i].best_rollout_cost, b.curve[i].best_rollout_cost) << i;
+  }
+
+  const TrotParameterSpace& space = two.space();
+  const Pi2Optimizer opt(two.Problem(), o.ToPi2Options());
+  const TrotCostTerms initial = two.Rollout(space.initial, 0, TrotCostWeights{}, nullptr).raw;
+  const TrotCostWeights w = TrotCostWeights::Normalised(initial, o.fall_penalty);
+  double best_mean = 1e300, best_draw0 = 1e300;
+  for (const Pi2Sample& s : opt.Samples()) {
+    ASSERT_TRUE(s.needs_evaluation);
+    double sum = 0;
+    for (int j = 0; j < 2; ++j) {
+      TrotSummary summary;
+      TrotCostTerms t = two.Rollout(s.theta, two.StartSeed(0, s.rollout), TrotCostWeights{}, nullptr, &summary,
+                                    two.DisturbanceSeed(0, s.rollout, j))
+                            .raw;
+      if (t.fell && !TermsMeasurable(summary, o.settle)) CopyMeasuredTerms(initial, &t);
+      const double c = WeighCost(t, w).total;
+      sum += c;
+      if (j == 0) best_draw0 = std::min(best_draw0, c);
+    }
+    best_mean = std::min(best_mean, sum / 2);
+  }
+  EXPECT_NEAR(a.curve[0].best_rollout_cost, best_mean, 1e-12 * best_mean);
+  EXPECT_GT(std::abs(best_draw0 - best_mean), 1e-6);
+
+  for (const auto& [draws, randomize] : {std::pair<int, const char*>{0, "payload=0:30"}, {17, "payload=0:30"},
+                                        {2, ""}}) {
+    LearnOptions x = SmokeOptions();
+    x.randomize_draws = draws;
+    x.randomize = randomize;
+    test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), x); },
+                                 {"learn.randomize_draws"});
+  }
+}
+
 // A checkpoint written before a learn option existed lacks it: it reads as the option's default,
 // so the run resumes (and, cut after update 2, ends where the uninterrupted run does) -- unless
 // the option is now set otherwise, which is refused naming it.
