@@ -138,6 +138,8 @@ bool LearnOptions::IsValid(std::string* why) const {
   if (randomize_draws < 1 || randomize_draws > 16) return Fail(why, "learn.randomize_draws must be in [1, 16]");
   if (randomize_draws > 1 && randomize.empty())
     return Fail(why, "learn.randomize_draws > 1 needs learn.randomize (undisturbed draws would all be the same run)");
+  if (randomize_undisturbed && randomize_draws < 2)
+    return Fail(why, "learn.randomize_undisturbed needs learn.randomize_draws >= 2 (one undisturbed, one disturbed draw)");
   if (!std::isfinite(validate) || validate < 0 || (validate > 0 && validate <= settle))
     return Fail(why, "learn.validate must be 0 or longer than learn.settle (s)");
   // Pi2Options::IsValid's reasons start with the field name, which is the same here.
@@ -336,7 +338,7 @@ uint64_t TrotLearner::StartSeed(int update, int rollout) const { return RolloutS
 
 uint64_t TrotLearner::DisturbanceSeed(int update, int rollout, int draw) const {
   const uint64_t base = RolloutSeed(options_.seed, update, options_.randomize_shared ? 0 : rollout);
-  if (draw == 0) return base;
+  if (draw == 0) return options_.randomize_undisturbed ? 0 : base;
   // Further draws: the base seed mixed with the draw index (SplitMix64's finaliser), never 0.
   uint64_t x = base + 0x9e3779b97f4a7c15ull * static_cast<uint64_t>(draw);
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;

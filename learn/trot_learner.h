@@ -97,6 +97,7 @@ struct LearnOptions {
   std::string randomize;
   bool randomize_shared = false;
   int randomize_draws = 1;
+  bool randomize_undisturbed = false;
   /// Not a parameter (not in the config group, nor in the checkpoint's settings): called in
   /// order after every update; the run stops after the update at which one returns kStop.
   std::vector<LearnCallback> callbacks;
@@ -140,6 +141,9 @@ struct LearnOptions {
       "disturbance draws per exploration rollout (with learn.randomize): the rollout's cost is the mean of this "
       "many runs of its parameters, each under its own draw from (seed, update, rollout, draw) and the "
       "rollout's start perturbation; 1 = one run (shared by every rollout with learn.randomize_shared)");
+    v("randomize_undisturbed", randomize_undisturbed,
+      "draw 0 of every exploration rollout is undisturbed (needs learn.randomize_draws >= 2): the rollout's cost "
+      "is then the mean of its undisturbed run and of randomize_draws - 1 disturbed ones");
   }
   /// True when every field is in range; otherwise false and *why names the field as learn.<field>.
   bool IsValid(std::string* why) const;
@@ -212,7 +216,8 @@ class TrotLearner {
   /// distinct for every (learn.seed, update, rollout), and its disturbance draw's, the same
   /// except with learn.randomize_shared, where every rollout of an update shares rollout 0's.
   /// `draw` (0 ... learn.randomize_draws - 1) picks one of a rollout's draws; draw 0 is the one
-  /// a single-draw run uses, every other draw has a seed of its own.
+  /// a single-draw run uses (0, undisturbed, with learn.randomize_undisturbed), every other draw
+  /// has a seed of its own.
   uint64_t StartSeed(int update, int rollout) const;
   uint64_t DisturbanceSeed(int update, int rollout, int draw = 0) const;
 

@@ -470,7 +470,8 @@ TEST(TrotLearner, SharedDisturbancesAreOneDrawPerUpdate) {
 // are each run under draws 0 and 1 (their seeds from DisturbanceSeed), weighed with the weights
 // normalised on the initial policy's undisturbed run, and the best mean must be the update's best
 // rollout cost (while the best draw-0 cost alone is another number). Draw 0 is the single-draw
-// run's; the run is the same at 1 and 2 threads; the option's bounds are refused naming it.
+// run's, or the undisturbed run with learn.randomize_undisturbed (checked the same way); the
+// run is the same at 1 and 2 threads; the options' bounds are refused naming them.
 TEST(TrotLearner, SeveralDrawsPerRolloutAverageTheirCosts) {
   LearnOptions o = SmokeOptions();
   o.updates = 1;
@@ -498,24 +499,34 @@ TEST(TrotLearner, SeveralDrawsPerRolloutAverageTheirCosts) {
   const Pi2Optimizer opt(two.Problem(), o.ToPi2Options());
   const TrotCostTerms initial = two.Rollout(space.initial, 0, TrotCostWeights{}, nullptr).raw;
   const TrotCostWeights w = TrotCostWeights::Normalised(initial, o.fall_penalty);
-  double best_mean = 1e300, best_draw0 = 1e300;
+  // With learn.randomize_undisturbed, draw 0 is the sample's undisturbed run (disturbance seed 0).
+  LearnOptions u = o;
+  u.randomize_undisturbed = true;
+  const TrotLearner half(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), u);
+  EXPECT_EQ(half.DisturbanceSeed(2, 3, 0), 0u);
+  EXPECT_EQ(half.DisturbanceSeed(2, 3, 1), two.DisturbanceSeed(2, 3, 1));
+  auto weighed = [&](const Eigen::VectorXd& theta, int rollout, uint64_t disturbance_seed) {
+    TrotSummary summary;
+    TrotCostTerms t =
+        two.Rollout(theta, two.StartSeed(0, rollout), TrotCostWeights{}, nullptr, &summary, disturbance_seed).raw;
+    if (t.fell && !TermsMeasurable(summary, o.settle)) CopyMeasuredTerms(initial, &t);
+    return WeighCost(t, w).total;
+  };
+  double best_mean = 1e300, best_draw0 = 1e300, best_half = 1e300;
   for (const Pi2Sample& s : opt.Samples()) {
     ASSERT_TRUE(s.needs_evaluation);
-    double sum = 0;
-    for (int j = 0; j < 2; ++j) {
-      TrotSummary summary;
-      TrotCostTerms t = two.Rollout(s.theta, two.StartSeed(0, s.rollout), TrotCostWeights{}, nullptr, &summary,
-                                    two.DisturbanceSeed(0, s.rollout, j))
-                            .raw;
-      if (t.fell && !TermsMeasurable(summary, o.settle)) CopyMeasuredTerms(initial, &t);
-      const double c = WeighCost(t, w).total;
-      sum += c;
-      if (j == 0) best_draw0 = std::min(best_draw0, c);
-    }
-    best_mean = std::min(best_mean, sum / 2);
+    const double d0 = weighed(s.theta, s.rollout, two.DisturbanceSeed(0, s.rollout, 0));
+    const double d1 = weighed(s.theta, s.rollout, two.DisturbanceSeed(0, s.rollout, 1));
+    const double plain = weighed(s.theta, s.rollout, 0);
+    best_draw0 = std::min(best_draw0, d0);
+    best_mean = std::min(best_mean, (d0 + d1) / 2);
+    best_half = std::min(best_half, (plain + d1) / 2);
   }
   EXPECT_NEAR(a.curve[0].best_rollout_cost, best_mean, 1e-12 * best_mean);
   EXPECT_GT(std::abs(best_draw0 - best_mean), 1e-6);
+  const LearnResult h = half.Run(TempDir("draws_half"), false, 2, false);
+  EXPECT_NEAR(h.curve[0].best_rollout_cost, best_half, 1e-12 * best_half);
+  EXPECT_GT(std::abs(best_half - best_mean), 1e-6);
 
   for (const auto& [draws, randomize] : {std::pair<int, const char*>{0, "payload=0:30"}, {17, "payload=0:30"},
                                         {2, ""}}) {
@@ -525,6 +536,10 @@ TEST(TrotLearner, SeveralDrawsPerRolloutAverageTheirCosts) {
     test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), x); },
                                  {"learn.randomize_draws"});
   }
+  LearnOptions lone = one_draw;
+  lone.randomize_undisturbed = true;  // one draw: nothing left to disturb
+  test_util::ExpectErrorNaming([&] { TrotLearner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), lone); },
+                               {"learn.randomize_undisturbed"});
 }
 
 // A checkpoint written before a learn option existed lacks it: it reads as the option's default,
