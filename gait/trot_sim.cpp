@@ -164,7 +164,9 @@ class Sensors {
  public:
   Sensors(const TrotRunOptions& o, double control_period)
       : o_(o), delay_(static_cast<int>(std::lround(o.latency / control_period))), ring_(delay_ + 1) {}
-  bool Exact() const { return o_.joint_noise == 0 && o_.imu_noise == 0 && o_.contact_flip == 0 && delay_ == 0; }
+  bool Exact() const { return StateExact() && o_.contact_flip == 0; }
+  /// Joint and trunk states read exactly and at once (contact flags may still read wrong).
+  bool StateExact() const { return o_.joint_noise == 0 && o_.imu_noise == 0 && delay_ == 0; }
   const RobotMeasurement& Read(const Plant& plant, const TrotController& ctrl, double contact_force, long k) {
     RobotMeasurement& m = ring_[k % ring_.size()];
     MeasureRobot(plant, ctrl.LegSet(), contact_force, &m);
@@ -196,8 +198,9 @@ class Sensors {
 };
 
 // The controller's torques for tick k: it reads the plant itself when the measurement is exact and
-// there is no payload; otherwise it reads the measurement, and with a payload its dynamics model is
-// `known` (the nominal robot) set to the measured state.
+// there is no payload; otherwise it reads the measurement, and when the measured state is not the
+// true one (noise, latency) or the robot carries a payload, its dynamics model is `known` (the
+// nominal robot) set to the measured state, so that its inverse dynamics never see the truth.
 const Vector& Control(const Plant& plant, TrotController& ctrl, Sensors& sensors, double contact_force, long k,
                       Plant* known, RobotMeasurement* exact) {
   if (!known && sensors.Exact()) return ctrl.Compute(plant);
@@ -272,9 +275,11 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
               plant_params);
   const int ticks = TickCount(opt.duration, plant_params.sim.control_period, "duration");
   TrotController ctrl(model, policy, trot_params);
-  // With a payload the controller's dynamics model is the nominal robot at the measured state.
+  Sensors sensors(opt, plant_params.sim.control_period);
+  // With a payload, or a state read with noise or latency, the controller's dynamics model is the
+  // nominal robot at the measured state (contact-flag errors alone leave the state exact).
   std::unique_ptr<Plant> known;
-  if (opt.payload != 0) known = std::make_unique<Plant>(model, plant_params);
+  if (opt.payload != 0 || !sensors.StateExact()) known = std::make_unique<Plant>(model, plant_params);
   RobotMeasurement exact;
   SettleForTrot(plant, ctrl, opt);
 
@@ -291,7 +296,6 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
   if (!opt.csv_path.empty()) csv = std::make_unique<TrotCsv>(opt.csv_path, plant);
   const auto wall0 = std::chrono::steady_clock::now();
   TickSample x;
-  Sensors sensors(opt, plant_params.sim.control_period);
   for (int k = 0; k < ticks; ++k) {
     const double t = plant.Time();
     if (opt.push_time >= 0) {

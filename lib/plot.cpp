@@ -71,6 +71,8 @@ std::string RunPlotScript(const std::string& script, const std::string& dir,
     }
   }
   fs::remove_all(tmp, ec);
+  // gnuplot's output is kept only when it said something (a failure, or warnings worth reading).
+  if (ok && fs::is_regular_file(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
   if (!ok) {
     std::fprintf(stderr, "gaitlab: warning: gnuplot failed on %s (see %s)\n", script_path.c_str(), log.c_str());
     return "gnuplot failed (see " + log + ")";

@@ -1,5 +1,8 @@
 // What the controller reads (gait/trot_sim.h TrotRunOptions: joint and IMU noise, latency):
 // exact by default, the noise a pure function of its seed, and a delay the controller feels.
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "gait/leg_kinematics.h"
@@ -55,6 +58,55 @@ TEST(Sensors, LatencyIsFelt) {
   EXPECT_TRUE(Trot(o).fell);
   o.latency = -0.01;
   EXPECT_THROW(Trot(o), Error);
+}
+
+// With a late measurement the controller knows nothing of a push until the measurement shows it:
+// not through its joint loops and not through its inverse dynamics, whose model is set to the
+// measured state (not the plant's). A 3 ms latency and a 0.1 s lateral push: the feed-forward
+// torques of the ticks computed in the first 3 ms of the push equal the unpushed run's to the
+// bit; later ones differ. (Were the inverse dynamics evaluated at the plant's true state, the
+// first pushed tick would already differ.) Without latency the push is felt on the next tick.
+TEST(Sensors, ALateMeasurementHidesAPushFromTheInverseDynamicsToo) {
+  struct Tick {
+    double t;
+    SimTK::Vector tau_ff;
+  };
+  auto record = [](const TrotRunOptions& o) {
+    std::vector<Tick> ticks;
+    const TrotPolicy policy = DefaultTrotPolicy(*Hyq(), Legs(*Hyq()), 1.0);
+    RunTrot(Hyq(), PlantParams{}, policy, TrotParams{}, o, [&](const Plant& plant, const TrotController& ctrl) {
+      ticks.push_back({plant.Time() - plant.Params().sim.control_period, ctrl.Diagnostics().tau_ff});
+    });
+    return ticks;
+  };
+  const double t0 = 1.5, late = 0.003;
+  for (const double latency : {late, 0.0}) {
+    TrotRunOptions o = Options();
+    o.duration = 1.7;
+    o.latency = latency;
+    TrotRunOptions pushed = o;
+    pushed.push_time = t0;
+    pushed.push_duration = 0.1;
+    pushed.push_force = SimTK::Vec3(0, 2000, 0);
+    const std::vector<Tick> a = record(o), b = record(pushed);
+    ASSERT_EQ(a.size(), b.size());
+    int hidden = 0, felt = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      const double t = a[k].t;
+      bool same = true;
+      for (int j = 0; j < a[k].tau_ff.size(); ++j) same = same && a[k].tau_ff[j] == b[k].tau_ff[j];
+      if (t < t0 - 1e-9) {
+        EXPECT_TRUE(same) << "before the push, t = " << t;
+      } else if (t < t0 + latency - 1e-9) {
+        EXPECT_TRUE(same) << "latency " << latency << ": felt at t = " << t;
+        ++hidden;
+      } else if (t > t0 + latency + 2e-3 && t < t0 + 0.1) {
+        felt += !same;
+      }
+    }
+    EXPECT_EQ(hidden, static_cast<int>(std::lround(latency / 0.001))) << latency;
+    EXPECT_GT(felt, 50) << latency;
+  }
 }
 
 // Contact flags that read wrong: a pure function of the noise seed, drawn after the other noises
