@@ -493,15 +493,15 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
     // A learn option added after the checkpoint was written is missing there; it reads as its
     // default, so a run started by an older build resumes unless the option is set otherwise now.
     const Json learn_defaults = ToJson(LearnOptions{});
-    Json same_or_newer = Json::array();
+    Json differences = Json::array();
     for (const Json& op : diff) {
       const std::string p = op.at("path").get<std::string>();
       const std::string key = p.rfind("/learn/", 0) == 0 ? p.substr(7) : std::string();
       const bool new_default = op.at("op") == "add" && !key.empty() && key.find('/') == std::string::npos &&
                                learn_defaults.contains(key) && learn_defaults.at(key) == op.at("value");
-      if (!new_default) same_or_newer.push_back(op);
+      if (!new_default) differences.push_back(op);
     }
-    diff = same_or_newer;
+    diff = differences;
     Json optimizer = ck.at("optimizer");
     // A larger learn.updates, all else equal, extends the run: the schedules the learner uses
     // (geometric noise, PI2-CMA, CMA-ES) do not depend on the horizon, so the extended run is the

@@ -14,12 +14,11 @@ import argparse
 import json
 import statistics
 
-LOWER_IS_BETTER = {"friction", "ground_stiffness", "torque_limit"}
-
-
 def scores(path):
+    """scenario -> (level, lower is better): lower for a range that runs from a high easy end to a
+    low hard one (friction, ground stiffness, torque limit)."""
     d = json.load(open(path))
-    return {s["scenario"]: (s["level"], s["survives_range"]) for s in d["scores"]}
+    return {s["scenario"]: (s["level"], s["range"][1] < s["range"][0]) for s in d["scores"]}
 
 
 def cost(path):
@@ -48,7 +47,7 @@ def main():
         ln = [x[sc][0] for x in n]
         lr = [x[sc][0] for x in r]
         (mn, sn), (mr, sr) = mean_sd(ln), mean_sd(lr)
-        gain = (mn - mr) if sc in LOWER_IS_BETTER else (mr - mn)
+        gain = (mn - mr) if n[0][sc][1] else (mr - mn)
         ok = gain > sn + sr
         better += ok
         fmt = lambda m, s, xs: "%.4g ± %.2g (%s)" % (m, s, ", ".join("%.4g" % v for v in xs))

@@ -13,16 +13,14 @@ import json
 import os
 import sys
 
-LOWER_IS_BETTER = {"friction", "ground_stiffness", "torque_limit"}
-
-
 def cell(score):
     v = score["level"]
     if v == 0 and score.get("failed_at") is not None:
         return f"< {score['failed_at']:.3g}"  # failed the first level above the undisturbed one
     text = f"{v:.3g}"
     if score.get("survives_range"):
-        text = ("≤ " if score["scenario"] in LOWER_IS_BETTER else "≥ ") + text
+        lower_is_better = score["range"][1] < score["range"][0]  # friction, stiffness, torque limit
+        text = ("≤ " if lower_is_better else "≥ ") + text
     return text
 
 
