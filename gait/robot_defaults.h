@@ -31,8 +31,9 @@
 //                rates (alpha, gamma, k_c, k_coup) × 1/√λ and the output's rate limit × √λ.
 //   joint gains  KP × μλ (the same static joint sag under the weight: torque m g l over the sag
 //                angle); KD × μλ√λ (the same damping ratio: KD ∝ KP × time scale).
-//   trunk        roll/pitch KP × μ (w / w_HyQ)² (the roll inertia of the mass about the foot line),
-//                KD × that × √λ; heading (yaw) KP and KD × I_z / I_z,HyQ × 1/λ and × 1/√λ
+//   trunk        roll/pitch KP × μ (w / w_HyQ)² / λ (I ω²: the roll inertia of the mass about the
+//                foot line, m w², with ω ∝ √(g/l); λ rounded to 3 figures), KD × that × √λ (I ω);
+//                heading (yaw) KP and KD × I_z / I_z,HyQ × 1/λ and × 1/√λ
 //                (I ω² and I ω with ω ∝ √(g/l)); trunk height KP × 1/λ, height KD and speed KD
 //                × 1/√λ here (m ω², m ω), and × μ inside the controller (TrotParams docs).
 //   ground       the same Hertz depth relative to h: E* × μ √(R_HyQ / R) (h_HyQ / h)^1.5 (R the

@@ -80,7 +80,9 @@ RobotScale ScaleFromHyq(const RobotModel& model, const Legs& legs) {
   s.frequency = 1 / std::sqrt(l);
   s.stiffness = (m / kHyqMass) * l;
   s.damping = s.stiffness * std::sqrt(l);
-  s.trunk = (m / kHyqMass) * std::pow(width / kRefHalfWidth, 2);
+  // Roll/pitch KP ∝ I ω² with ω ∝ 1/√λ: the roll inertia m w² over λ, λ rounded to 3 figures so
+  // that HyQ's divides by exactly 1 and its gains stay bit for bit what they were.
+  s.trunk = (m / kHyqMass) * std::pow(width / kRefHalfWidth, 2) / RoundSignificant3(l);
   return s;
 }
 

@@ -41,8 +41,11 @@ constexpr double kRefHalfWidth = 0.3233;
 std::array<Eigen::Vector3d, kNumLegs> StartFootPositions(const Legs& legs);
 
 /// Scale factors from HyQ to a robot (all 1 for HyQ); λ (length) from the home pose.
+/// The rules and their derivation: gait/robot_defaults.h.
 struct RobotScale {
-  double length = 1, frequency = 1, stiffness = 1, damping = 1, trunk = 1;
+  double length = 1, frequency = 1;
+  double stiffness = 1, damping = 1;  ///< joint KP and KD: μλ, μλ√λ
+  double trunk = 1;                   ///< trunk roll/pitch KP: μ (w / w_HyQ)² / λ (KD × trunk × √λ)
 };
 RobotScale ScaleFromHyq(const RobotModel& model, const Legs& legs);
 

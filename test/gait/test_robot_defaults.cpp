@@ -99,12 +99,12 @@ TEST_P(Similarity, ScaledHyqGetsEverySettingByItsDimension) {
   EXPECT_NEAR(b.half_width / a.half_width, s, 1e-12);
   EXPECT_NEAR(r.d.SpeedAtFroude(0.1) / h.d.SpeedAtFroude(0.1), std::sqrt(s), 1e-12);
   // The policy's factors: length s, frequency 1/√s, joint stiffness m l ∝ s⁴, damping s^4.5,
-  // trunk m w² ∝ s⁵.
+  // trunk m w² / l ∝ s⁴ (I ω², ω ∝ 1/√l).
   EXPECT_NEAR(r.d.scale.length / h.d.scale.length, s, 1e-12);
   EXPECT_NEAR(r.d.scale.frequency / h.d.scale.frequency, 1 / std::sqrt(s), 1e-12);
   EXPECT_NEAR(r.d.scale.stiffness / h.d.scale.stiffness, std::pow(s, 4), 1e-12);
   EXPECT_NEAR(r.d.scale.damping / h.d.scale.damping, std::pow(s, 4.5), 1e-12);
-  EXPECT_NEAR(r.d.scale.trunk / h.d.scale.trunk, std::pow(s, 5), 1e-12);
+  EXPECT_NEAR(r.d.scale.trunk / h.d.scale.trunk, std::pow(s, 4), 1e-12);
   // The policy at the same Froude number: the same duty factor, H × s, f × 1/√s, KP × s⁴.
   const double fr = 0.1;
   const TrotPolicy ph = DefaultTrotPolicy(*h.model, *h.legs, h.d.SpeedAtFroude(fr));
@@ -115,7 +115,8 @@ TEST_P(Similarity, ScaledHyqGetsEverySettingByItsDimension) {
   EXPECT_NEAR(pr.wcpg.L / ph.wcpg.L, s, 1e-9);  // L = V d / f: √s · √s
   for (int g = 0; g < kNumJointGroups; ++g)
     EXPECT_NEAR(pr.gains.kp[g].Evaluate(1.0) / ph.gains.kp[g].Evaluate(1.0), std::pow(s, 4), 1e-9);
-  EXPECT_NEAR(pr.gains.kp_roll / ph.gains.kp_roll, std::pow(s, 5), 1e-9);
+  EXPECT_NEAR(pr.gains.kp_roll / ph.gains.kp_roll, std::pow(s, 4), 1e-9);
+  EXPECT_NEAR(pr.gains.kd_roll / ph.gains.kd_roll, std::pow(s, 4.5), 1e-9);  // I ω: KP × √s
   // Rounded controller constants (3 significant figures: 0.5% at most): a force threshold
   // ∝ m g (s³), heading stiffness I_z g / l (s⁴), a time √(l/g) (√s), E* ∝ s (the same Hertz
   // depth relative to h: F / (√R δ^1.5) with F ∝ s³, R ∝ s, δ ∝ s).
