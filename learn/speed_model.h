@@ -50,10 +50,11 @@
 // over the learned policies): 1 is no better than predicting the mean.  model = auto predicts each
 // group with the simplest model within simpler_within of the best score (for the whole group when
 // it shares GP hyperparameters, kp/kd/trunk; parameter by parameter in the WCPG group, whose five
-// parameters follow the speed very differently).  The default is gp: on the shipped tables the
-// parameter-wise choice gave generalised policies of higher cost (ANYmal B 4.23-4.83 vs 3.96-3.99
-// with the GP; Solo12 fell at 0.87 m/s), because a learned policy's gains are co-adapted with its
-// WCPG, which a per-parameter error cannot see (README, "A speed model that says what it knows").
+// parameters follow the speed very differently).  The default is gp: on the tables shipped until
+// 2026-12-23 the parameter-wise choice gave generalised policies of higher cost (ANYmal B
+// 4.23-4.83 vs 3.96-3.99 with the GP; Solo12 fell at 0.87 m/s), because a learned policy's gains
+// are co-adapted with its WCPG, which a per-parameter error cannot see; on the re-learned ones
+// it is mixed (README, "A speed model that says what it knows").
 // The report gives every candidate's score, calibration and log marginal likelihood, what auto
 // would choose, and why the model in use was used.
 //
