@@ -22,16 +22,20 @@ Json FitJobSummary::ToJson(const FitJobOptions& o) const {
   if (!o.table_csv.empty()) j["table_csv"] = o.table_csv;
   if (!o.plots.empty()) j["plots"] = Json{{"dir", o.plots}, {"status", plots}};
   j["clamped"] = clamped;
+  j["screened"] = Json::array();
+  for (const PolicyScreen& p : screened) j["screened"].push_back(p.ToJson());
   return j;
 }
 
 FitJobSummary RunFitJob(const FitJobOptions& o) {
   RequireValid(o, "invalid fit options");
-  const SpeedModel model = SpeedModel::Fit(LoadLearnedPolicies(o.policies), o.fit);
+  std::vector<LearnedPolicy> policies = LoadLearnedPolicies(o.policies);
+  FitJobSummary s;
+  if (o.fit.screen) s.screened = ScreenAndCheck(&policies, o.policies);
+  const SpeedModel model = SpeedModel::Fit(policies, o.fit);
   model.Save(o.model_out);
   if (!o.runtime_json.empty()) WriteFileAtomic(o.runtime_json, model.RuntimeJson().dump(1) + "\n");
   WriteGaitTable(model, o.table_json, o.table_csv);
-  FitJobSummary s;
   if (!o.plots.empty()) s.plots = PlotGaitTable(GaitTableJson(model), o.plots);
   s.fit = model.Summary();
   s.sources = model.sources();

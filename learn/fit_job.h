@@ -27,7 +27,8 @@ struct FitJobOptions {
 
 struct FitJobSummary {
   SpeedModelSummary fit;             ///< per group and per parameter
-  std::vector<std::string> sources;  ///< the policy files, by learned speed
+  std::vector<std::string> sources;  ///< the policy files fitted, by learned speed
+  std::vector<PolicyScreen> screened;  ///< every policy read, with its verdict (empty with fit.screen off)
   std::string plots;                 ///< PlotGaitTable's status ("" when no plots were asked for)
   /// Parameter -> the grid speeds (m/s, ascending) where its mean was clamped to a valid value.
   std::map<std::string, std::vector<double>> clamped;

@@ -8,7 +8,10 @@
 // weights, 3N damping weights and the four trunk gains).  Everything else in WcpgParams (gait,
 // k_coup, alpha, substeps, ...) and the Von Mises basis (N, ι) must be the same in every policy and
 // is copied into every prediction: regressing a constant the learner never touched would only add
-// noise, and a set of policies that disagree on it was not learned under one setting.
+// noise, and a set of policies that disagree on it was not learned under one setting.  Before the
+// fit, `gaitlab fit` and `gaitlab table` screen the policies by their learning runs' final
+// validation (ScreenLearnedPolicies; speed_model.screen): a policy that fell there or lost more of
+// its speed than the initial policy did is left out and named.
 //
 // Groups.  Four GaussianProcess objects (and their constant and linear alternatives).  The gain groups share one set of hyperparameters (l,
 // sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
@@ -120,6 +123,33 @@ struct LearnedPolicy {
 /// everything ValidateLearnedPolicies rejects; naming DIR if it holds fewer than 2 policies.
 std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir);
 
+/// The verdict on one learned policy from its learning folder's final check (learn.json's
+/// "validation": `validate` s of the learned and of the initial policy from exact starts, longer
+/// than the rollouts PI2 saw).  A policy is dropped from the speed model when that run fell, or
+/// when it ran further from its target speed than the initial policy did: PI2 only sees its
+/// rollouts, and a policy that holds its speed for them but loses it later (a stumble, a drift in
+/// heading) is not a gait for that speed; fitted, it pulls the model's neighbouring speeds with it.
+struct PolicyScreen {
+  std::string source;    ///< the policy file
+  double speed{0.0};     ///< m/s, its learned speed
+  bool kept{true};       ///< false: left out of the fit
+  std::string reason;    ///< why it was left out ("" when kept or when there is nothing to judge by)
+  Json ToJson() const;
+};
+
+/// Screens `policies` (PolicyScreen) by the learn.json beside each policy file; a policy without
+/// one, or whose learn.json has no validation, is kept.  Removes the dropped policies from
+/// `policies` and returns one verdict per input policy, in input order.  Throws Error naming the
+/// learn.json if it is unreadable or its validation lacks the fields the verdict needs.
+std::vector<PolicyScreen> ScreenLearnedPolicies(std::vector<LearnedPolicy>* policies);
+
+/// The verdicts as report lines: "screened: all N policies kept" or one line per policy left out.
+std::string ScreenReport(const std::vector<PolicyScreen>& verdicts);
+
+/// ScreenLearnedPolicies, then ValidateLearnedPolicies on what is left, naming `where` (the
+/// folder or job) and the dropped policies if fewer than 2 distinct speeds remain.
+std::vector<PolicyScreen> ScreenAndCheck(std::vector<LearnedPolicy>* policies, const std::string& where);
+
 /// Throws Error naming the culprit's source (both sources for a pair) unless the policies can be
 /// fitted: at least 2 distinct speeds (1e-9 m/s; policies at one speed are replicates); speeds
 /// finite and >= 0; no NaN/inf parameter; the same
@@ -158,6 +188,7 @@ struct SpeedModelOptions {
   double min_frequency{0.1};
   std::string model{"gp"};
   double simpler_within{0.05};
+  bool screen{true};
 
   /// GpOptions with shared_hyperparameters = false (the WCPG group's default).
   static GpOptions PerParameter() {
@@ -182,6 +213,9 @@ struct SpeedModelOptions {
       "model of every group: gp (default), constant, linear, or auto (chosen per group on leave-one-speed-out error)");
     v("simpler_within", simpler_within,
       "auto: the simplest model whose leave-one-speed-out score is within this fraction of the best wins");
+    v("screen", screen,
+      "leave out a learned policy whose final validation run (learn.json) fell or missed its speed by more than "
+      "the initial policy's (ScreenLearnedPolicies)");
   }
   /// False, naming the field (and the group for GP options), if an option is out of range.
   bool IsValid(std::string* why) const;

@@ -149,11 +149,14 @@ Json TableJobSummary::ToJson() const {
     if (!r.validation.is_null()) entry["validation"] = r.validation;
     log.push_back(entry);
   }
+  Json screens = Json::array();
+  for (const PolicyScreen& p : screened) screens.push_back(p.ToJson());
   return Json{{"robot", robot},
               {"speeds", log},
               {"learning_wall_time", learning_wall_time},
               {"session_wall_time", session_wall_time},
               {"fit", fit.ToJson()},
+              {"screened", screens},
               {"plots", plots}};
 }
 
@@ -210,12 +213,18 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
   // 2. The speed model, the table and its plots.
   log("fitting the speed model over " + std::to_string(o.speeds.size()) + " speeds" +
       (replicated ? " x " + std::to_string(o.replicates) + " replicates" : ""));
-  const SpeedModel sm = SpeedModel::Fit(policies, o.fit);
+  std::vector<LearnedPolicy> fitted = policies;
+  if (o.fit.screen) {
+    s.screened = ScreenAndCheck(&fitted, o.out_dir);
+    for (const PolicyScreen& v : s.screened)
+      if (!v.kept) log("left out of the speed model: " + v.source + ": " + v.reason);
+  }
+  const SpeedModel sm = SpeedModel::Fit(fitted, o.fit);
   sm.Save(o.out_dir + "/model.json");
   WriteFileAtomic(o.out_dir + "/runtime.json", sm.RuntimeJson().dump(1) + "\n");
   WriteGaitTable(sm, o.out_dir + "/gait_table.json", o.out_dir + "/gait_table.csv");
   s.plots = PlotGaitTable(GaitTableJson(sm), o.out_dir + "/plots");
-  WriteTableReport(model, plant, trot, o, s, policies);
+  WriteTableReport(model, plant, trot, o, s, fitted);
   s.fit = sm.Summary();
   for (const TableSpeedRecord& r : s.speeds) s.learning_wall_time += r.wall_time;
   s.session_wall_time = SecondsSince(t0);

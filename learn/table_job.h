@@ -6,7 +6,7 @@
 //   policies/speed_V.VV_seedS/  with replicates > 1: the further runs at that speed, seeds
 //                          learn.seed + 1, ...; the speed model takes their scatter as the
 //                          learning noise (learn/speed_model.h)
-//   model.json             the speed model (learn/speed_model.h)
+//   model.json             the speed model (learn/speed_model.h) over the policies its screen keeps
 //   gait_table.json, .csv  the model on its grid (learn/gait_table.h)
 //   plots/                 the gait table's data files and PNGs (PlotGaitTable)
 //   table.json             TableJobSummary::ToJson
@@ -60,10 +60,12 @@ struct TableJobSummary {
   std::string robot;                      ///< the robot's name
   std::vector<TableSpeedRecord> speeds;   ///< one per run: speed by speed, replicates together
   SpeedModelSummary fit;                  ///< the speed model's fit
+  std::vector<PolicyScreen> screened;     ///< every learned policy's verdict (empty with fit.screen off)
   std::string plots;                      ///< PlotGaitTable's status ("ok", "gnuplot not found", ...)
   double learning_wall_time = 0;          ///< s, summed over the speeds and all sessions
   double session_wall_time = 0;           ///< s, this call
-  /// table.json: {"robot", "speeds": [...], "learning_wall_time", "session_wall_time", "fit", "plots"}.
+  /// table.json: {"robot", "speeds": [...], "learning_wall_time", "session_wall_time", "fit", "screened",
+  /// "plots"}.
   Json ToJson() const;
 };
 

@@ -50,6 +50,7 @@ void RegisterFit(CLI::App& root) {
     const FitJobSummary summary = RunFitJob(job);
     if (args->json) return PrintJson(summary.ToJson(job));
     std::printf("%s", summary.fit.Report().c_str());
+    if (!summary.screened.empty()) std::printf("\n%s", ScreenReport(summary.screened).c_str());
     std::printf("\nclamped to valid values on the grid: %s\n", summary.clamped.empty() ? "none" : "");
     for (const auto& [name, speeds] : summary.clamped) {
       std::printf("  %-14s at %zu speeds, %.3g to %.3g m/s%s\n", name.c_str(), speeds.size(), speeds.front(),

@@ -69,6 +69,7 @@ void RegisterTable(CLI::App& root) {
     const TableJobSummary summary = RunTableJob(model, params, trot, job);
     if (args->json) return PrintJson(summary.ToJson());
     std::printf("%s", summary.fit.Report().c_str());
+    if (!summary.screened.empty()) std::printf("\n%s", ScreenReport(summary.screened).c_str());
     std::printf("\ngait table over %zu learned speeds: learning %.1f min in all (this session %.1f min)\n",
                 summary.speeds.size(), summary.learning_wall_time / 60, summary.session_wall_time / 60);
     std::printf("wrote %s/{model.json,gait_table.json,gait_table.csv,table.json}, plots: %s\n", args->out.c_str(),

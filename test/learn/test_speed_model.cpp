@@ -492,6 +492,62 @@ TEST(SpeedModelInput, PoliciesAtOneSpeedAreReplicatesButOneSpeedAloneIsAnError) 
   EXPECT_EQ(model.Summary().groups[kGroupWcpg].replicate_speeds, 1);
 }
 
+// A learning folder's learn.json with just the validation fields the screen reads.
+void WriteValidation(const std::string& dir, bool learned_fell, double learned_error, double initial_error) {
+  const Json v{{"duration", 20.0},
+               {"learned", {{"fell", learned_fell}, {"speed_error", learned_error}}},
+               {"initial", {{"fell", false}, {"speed_error", initial_error}}}};
+  WriteFileAtomic(dir + "/learn.json", Json{{"validation", v}}.dump());
+}
+
+TEST(SpeedModelInput, TheScreenDropsPoliciesWhoseValidationFellOrLostTheirSpeed) {
+  TempDir dir("screen");
+  for (const auto& [name, v] : std::vector<std::pair<std::string, double>>{{"v0.5", 0.5}, {"v1", 1.0}, {"v1.5", 1.5}, {"v2", 2.0}})
+    WritePolicy(dir / (name + "/policy.json"), v, SyntheticPolicy(v));
+  WritePolicy(dir / "loose.json", 0.75, SyntheticPolicy(0.75));  // no learning folder: nothing to judge by
+  WriteValidation(dir / "v0.5", false, 0.01, 0.10);              // better than the initial policy: kept
+  WriteValidation(dir / "v1", true, 0.01, 0.10);                 // fell: dropped
+  WriteValidation(dir / "v1.5", false, 0.30, 0.20);              // slower than the initial policy: dropped
+  WriteValidation(dir / "v2", false, 0.20, 0.20);                // as good as the initial policy: kept
+  std::vector<LearnedPolicy> set = LoadLearnedPolicies(dir.path.string());
+  ASSERT_EQ(set.size(), 5u);
+  const std::vector<PolicyScreen> verdicts = ScreenAndCheck(&set, "here");
+  ASSERT_EQ(verdicts.size(), 5u);  // input order: by speed
+  std::vector<double> kept;
+  for (const LearnedPolicy& p : set) kept.push_back(p.speed);
+  EXPECT_EQ(kept, (std::vector<double>{0.5, 0.75, 2.0}));
+  EXPECT_TRUE(verdicts[0].kept && verdicts[1].kept && verdicts[4].kept);
+  EXPECT_FALSE(verdicts[2].kept);
+  EXPECT_NE(verdicts[2].reason.find("fell"), std::string::npos) << verdicts[2].reason;
+  EXPECT_FALSE(verdicts[3].kept);
+  EXPECT_NE(verdicts[3].reason.find("30.0%"), std::string::npos) << verdicts[3].reason;
+  EXPECT_NE(verdicts[3].reason.find("20.0%"), std::string::npos) << verdicts[3].reason;
+  const std::string report = ScreenReport(verdicts);
+  EXPECT_NE(report.find("3 of 5 policies fitted"), std::string::npos) << report;
+  EXPECT_NE(report.find(dir / "v1.5/policy.json"), std::string::npos) << report;
+  // The fit job applies it unless speed_model.screen is off.
+  FitJobOptions o;
+  o.policies = dir.path.string();
+  o.model_out = dir / "model.json";
+  EXPECT_EQ(RunFitJob(o).sources.size(), 3u);
+  o.fit.screen = false;
+  EXPECT_EQ(RunFitJob(o).sources.size(), 5u);
+  EXPECT_TRUE(RunFitJob(o).screened.empty());
+}
+
+TEST(SpeedModelInput, TooFewPoliciesLeftByTheScreenOrAMalformedValidationAreErrorsNamingThem) {
+  TempDir dir("screen_few");
+  WritePolicy(dir / "a/policy.json", 0.5, SyntheticPolicy(0.5));
+  WritePolicy(dir / "b/policy.json", 1.0, SyntheticPolicy(1.0));
+  WriteValidation(dir / "b", true, 0.0, 0.1);
+  std::vector<LearnedPolicy> set = LoadLearnedPolicies(dir.path.string());
+  ExpectErrorNaming([&] { ScreenAndCheck(&set, "the folder"); },
+                    {"the folder", "fewer than 2", dir / "b/policy.json", "fell", "speed_model.screen"}, true);
+  WriteFileAtomic(dir / "b/learn.json", R"({"validation": {"learned": {"fell": false}}})");
+  set = LoadLearnedPolicies(dir.path.string());
+  ExpectErrorNaming([&] { ScreenLearnedPolicies(&set); }, {dir / "b/learn.json", "speed_error"}, true);
+}
+
 // Policies as a learner would give them: at each of `speeds`, `replicates` policies whose WCPG
 // follows the synthetic schedules plus learning noise (2% of each value), whose 48 joint-gain
 // weights carry no speed information at all (the RCF weight times 1 + 0.1 z, z ~ N(0, 1) per

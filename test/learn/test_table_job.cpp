@@ -165,8 +165,12 @@ TEST(TableJobReplicates, EachSpeedIsLearnedWithEverySeedAndTheModelSeesTheReplic
   TableJobOptions o = TinyJob(out, &log);
   o.replicates = 2;
   o.learn.seed = 5;
+  // Runs this short need not beat the initial policy in their validation; the screen (tested in
+  // test_speed_model) would then leave them out, and this test is about the replicates.
+  o.fit.screen = false;
   const TableJobSummary s = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
   ASSERT_EQ(s.speeds.size(), 4u);
+  EXPECT_TRUE(s.screened.empty());
   const double speeds[4] = {0.5, 0.5, 1.0, 1.0};
   const int seeds[4] = {5, 6, 5, 6};
   for (size_t i = 0; i < 4; ++i) {
@@ -191,6 +195,15 @@ TEST(TableJobReplicates, EachSpeedIsLearnedWithEverySeedAndTheModelSeesTheReplic
   const TableJobSummary again = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
   EXPECT_EQ(std::count_if(log.begin(), log.end(), [](const std::string& l) { return l.find("done earlier, kept") != std::string::npos; }), 4);
   EXPECT_EQ(again.speeds[3].final_cost, s.speeds[3].final_cost);
+  // With the screen: one verdict per run, and the model holds exactly the policies kept.
+  o.fit.screen = true;
+  const TableJobSummary screened = RunTableJob(Hyq(), PlantParams{}, TrotParams{}, o);
+  ASSERT_EQ(screened.screened.size(), 4u);
+  std::vector<std::string> kept;
+  for (const PolicyScreen& v : screened.screened)
+    if (v.kept) kept.push_back(v.source);
+  EXPECT_EQ(SpeedModel::Load(out + "/model.json").sources(), kept);
+  EXPECT_EQ(ReadJsonFile(out + "/table.json").at("screened").size(), 4u);
   fs::remove_all(out);
 }
 
