@@ -136,6 +136,7 @@ RobotDefaults DeriveDefaults(const RobotModel& model, const Legs& legs, const Pl
   t.kd_speed = r3(t.kd_speed * rate);
   t.kp_yaw = r3(t.kp_yaw * yaw / lambda);
   t.kd_yaw = r3(t.kd_yaw * yaw * rate);
+  t.wrench_length = r3(t.wrench_length * m.leg_height / kRefLegHeight);
   t.contact_force = r3(t.contact_force * mu);
   PhaseEstimatorParams& e = t.estimator;
   e.f_min = r3(e.f_min * rate);

@@ -36,6 +36,14 @@
 //                heading (yaw) KP and KD × I_z / I_z,HyQ × 1/λ and × 1/√λ
 //                (I ω² and I ω with ω ∝ √(g/l)); trunk height KP × 1/λ, height KD and speed KD
 //                × 1/√λ here (m ω², m ω), and × μ inside the controller (TrotParams docs).
+//   wrench       the stance force distribution's least squares (plant/statics.h) weighs moment
+//                rows (N m, ∝ m g l) against force rows (N, ∝ m g) through trot.wrench_length:
+//                1 m × l / l_HyQ, l the leg height at the start posture (the feet's lever arms
+//                as the robot stands, not λ's home-pose leg).  With a fixed 1 m, a scaled copy
+//                of HyQ weighs its moments as if they were too small and does not trot like HyQ
+//                even with its time steps scaled too: HyQ × 0.3 at Fr 0.3 rolled 0.11–0.15 rad
+//                (seeds 0–2) and saturated its joints 35× as often, against HyQ's 0.04 rad;
+//                with the scaled length 0.04 rad (test_robot_defaults.cpp checks it).
 //   ground       the same Hertz depth relative to h: E* × μ √(R_HyQ / R) (h_HyQ / h)^1.5 (R the
 //                foot radius; depth δ ∝ (F / (E* √R))^(2/3) with F ∝ m); the same restitution at
 //                impact speeds ∝ √(g h): Hunt–Crossley c × √(h_HyQ / h); the friction anchor's

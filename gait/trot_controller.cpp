@@ -23,6 +23,7 @@ bool TrotParams::IsValid(std::string* why) const {
   if (!nonneg(speed_ramp)) return fail("trot.speed_ramp must be >= 0 s");
   if (!nonneg(kp_height) || !nonneg(kd_height) || !nonneg(kd_speed) || !nonneg(kp_yaw) || !nonneg(kd_yaw))
     return fail("trot gains (kp_height, kd_height, kd_speed, kp_yaw, kd_yaw) must be >= 0");
+  if (!(std::isfinite(wrench_length) && wrench_length > 0)) return fail("trot.wrench_length must be > 0 m");
   if (!nonneg(contact_force)) return fail("trot.contact_force must be >= 0 N");
   GainPhase g;
   if (!ParseGainPhase(gain_phase, &g)) return fail("trot.gain_phase must be estimator or wcpg");
@@ -177,7 +178,7 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   // ---- InvDyn with the trunk load and the stabilisation wrench on the stance feet ----
   Vector tau_ff(plant.NumJoints(), 0.0);
   if (params_.inverse_dynamics) {
-    tau_ff = SolveStanceDynamics(plant, udot, stance, W_G).joint_torques;
+    tau_ff = SolveStanceDynamics(plant, udot, stance, W_G, params_.wrench_length).joint_torques;
   }
   for (int j = 0; j < plant.NumJoints(); ++j) tau_[j] = tau_ff[j] + kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]);
 

@@ -6,8 +6,9 @@
 //   3. Impedance + inverse dynamics:
 //        tau = InvDyn(q, qdot, qdd_d) + KP(phase) (qd - q) + KD(phase) (qd_dot - qdot),
 //      InvDyn floating-base: the trunk's load is distributed over the stance feet (minimum-norm
-//      ground forces) and mapped through the foot Jacobians; the legs' own dynamics from Simbody
-//      (plant/statics.h SolveStanceDynamics, the controller's dynamics model).
+//      ground forces; a least-squares fit with moments weighed as force × trot.wrench_length
+//      where the feet cannot meet it) and mapped through the foot Jacobians; the legs' own
+//      dynamics from Simbody (plant/statics.h SolveStanceDynamics, the controller's dynamics model).
 //   4. Trunk stabilisation: a roll/pitch PD (GAIN set), plus yaw, height and forward-speed
 //      terms (TrotParams), as a desired trunk wrench that the same force distribution realises
 //      through the stance legs only, so the foot trajectories are not disturbed.
@@ -50,6 +51,7 @@ struct TrotParams {
   double kd_speed = 300.0;
   double kp_yaw = 100.0;
   double kd_yaw = 100.0;
+  double wrench_length = 1.0;
   double contact_force = 20.0;
   std::string gain_phase = "estimator";  // parsed once by the controller (GainPhase)
   double max_foot_accel = 50.0;
@@ -64,6 +66,9 @@ struct TrotParams {
     v("kd_speed", kd_speed, "N s/m, forward/lateral velocity damping toward the command (HyQ; scaled by mass)");
     v("kp_yaw", kp_yaw, "Nm/rad, heading hold");
     v("kd_yaw", kd_yaw, "Nm s/rad, yaw rate damping");
+    v("wrench_length", wrench_length,
+      "m, the stance force distribution weighs a moment error against a force error as force x this length "
+      "(HyQ 1 m; scaled with the robot's standing leg height, gait/robot_defaults.h)");
     v("contact_force", contact_force, "N, normal force above which a foot counts as in stance");
     v("gain_phase", gain_phase, "estimator | wcpg: the phase that schedules the gains");
     v("max_foot_accel", max_foot_accel, "m/s^2, clamp of the WCPG foot acceleration fed to InvDyn");

@@ -2,13 +2,15 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 
 namespace gaitlab {
 
 StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
-                                 const SimTK::SpatialVec& W_base) {
+                                 const SimTK::SpatialVec& W_base, double moment_length) {
   Require(int(stance.size()) == plant.NumFeet(), "SolveStanceDynamics: one stance flag per foot expected");
   Require(plant.Model().bodies[0].type == JointType::kFree, "SolveStanceDynamics needs a floating base");
+  Require(std::isfinite(moment_length) && moment_length > 0, "SolveStanceDynamics: moment_length must be > 0 m");
   const int nb = 6;  // the free root's mobilities come first: angular (in G), then linear (in G)
   const SimTK::Vector tau0 = plant.InverseDynamics(udot);
   std::vector<int> feet;
@@ -18,7 +20,7 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
   out.foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
   Eigen::VectorXd target(nb);
   for (int r = 0; r < 3; ++r) {
-    target(r) = tau0[r] + W_base[0][r];
+    target(r) = (tau0[r] + W_base[0][r]) / moment_length;  // moment rows in force units
     target(3 + r) = tau0[3 + r] + W_base[1][r];
   }
   if (!feet.empty()) {
@@ -31,15 +33,19 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
       const SimTK::Vec3 r = plant.FootPosition(feet[k]) - p_GB;
       const SimTK::Mat33 rx = SimTK::crossMat(r);
       for (int a = 0; a < 3; ++a) {
-        for (int c = 0; c < 3; ++c) A(a, 3 * k + c) = rx(a, c);
+        for (int c = 0; c < 3; ++c) A(a, 3 * k + c) = rx(a, c) / moment_length;
         A(3 + a, 3 * k + a) = 1;
       }
     }
     const Eigen::VectorXd f = A.completeOrthogonalDecomposition().solve(target);
-    out.base_residual = (A * f - target).norm();
+    Eigen::VectorXd residual = A * f - target;
+    residual.head<3>() *= moment_length;  // back to N m and N
+    out.base_residual = residual.norm();
     for (size_t k = 0; k < feet.size(); ++k) out.foot_forces[feet[k]] = SimTK::Vec3(f(3 * k), f(3 * k + 1), f(3 * k + 2));
   } else {
-    out.base_residual = target.norm();
+    Eigen::VectorXd residual = target;
+    residual.head<3>() *= moment_length;  // N m and N
+    out.base_residual = residual.norm();
   }
   // Joint rows: tau = (M udot + h) - sum_i J_i^T f_i, the second term in one transpose pass.
   const SimTK::Vector Jtf = feet.empty() ? SimTK::Vector(plant.NumMobilities(), 0.0)

@@ -22,8 +22,14 @@ struct StaticStance {
 /// wrench `W_base` (moment about the base origin, force; both in G), and the joint torques
 /// that then follow. Evaluated at the plant's current state: one InverseDynamics pass, the base
 /// rows from the feet's positions ([r x f; f]) and one Jacobian-transpose pass for the joints.
+/// When the base wrench cannot be met exactly (two feet cannot push a moment about the line
+/// through them) the forces are the least-squares fit of the six base rows, with the three moment
+/// rows divided by `moment_length` (m) so that all six are forces: the trade-off between a
+/// moment and a force error is then the same for a robot and its scaled copy when
+/// `moment_length` scales with it (the trot controller's TrotParams::wrench_length).
 StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
-                                 const SimTK::SpatialVec& W_base = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+                                 const SimTK::SpatialVec& W_base = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)),
+                                 double moment_length = 1.0);
 
 /// Foot forces and joint torques that hold the current configuration still (udot = 0,
 /// velocities as they are) with the given feet in stance: the minimum-norm ground forces that

@@ -55,6 +55,7 @@ TEST(RobotDefaults, HyqTheReferenceGetsItsTunedValues) {
   EXPECT_EQ(h.d.trot.kd_yaw, tuned.kd_yaw);
   EXPECT_EQ(h.d.trot.contact_force, tuned.contact_force);
   EXPECT_EQ(h.d.trot.speed_ramp, tuned.speed_ramp);
+  EXPECT_EQ(h.d.trot.wrench_length, tuned.wrench_length);
   EXPECT_EQ(h.d.trot.kp_height, tuned.kp_height);
   EXPECT_EQ(h.d.trot.estimator.f_max, tuned.estimator.f_max);
   EXPECT_EQ(h.d.plant.contact.stiffness, plant.contact.stiffness);
@@ -124,6 +125,7 @@ TEST_P(Similarity, ScaledHyqGetsEverySettingByItsDimension) {
   EXPECT_NEAR(r.d.trot.contact_force / h.d.trot.contact_force / (s * s * s), 1, tol);
   EXPECT_NEAR(r.d.trot.kp_yaw / h.d.trot.kp_yaw / std::pow(s, 4), 1, tol);
   EXPECT_NEAR(r.d.trot.speed_ramp / h.d.trot.speed_ramp / std::sqrt(s), 1, tol);
+  EXPECT_NEAR(r.d.trot.wrench_length / h.d.trot.wrench_length / s, 1, tol);  // a length
   EXPECT_NEAR(r.d.trot.estimator.f_max / h.d.trot.estimator.f_max * std::sqrt(s), 1, tol);
   EXPECT_NEAR(r.d.plant.contact.stiffness / h.d.plant.contact.stiffness / s, 1, tol);
   // ... which gives the same static Hertz depth under the standing foot load, relative to h.
@@ -141,6 +143,41 @@ TEST_P(Similarity, ScaledHyqGetsEverySettingByItsDimension) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scales, Similarity, ::testing::Values(0.25, 0.5, 1.6));
+
+TEST(RobotDefaults, AScaledHyqTrotsLikeHyqWhenTimeIsScaledToo) {
+  // Dynamic similarity as a closed-loop check: HyQ × 0.3 (2.3 kg) with its URDF joint damping ×
+  // s^4.5 as well, the control period and the step × √s, commanded at the same Froude number,
+  // must trot like HyQ in dimensionless terms (speed error and roll are dimensionless), up to
+  // the rounding of the derived constants to 3 figures.  With the stance force distribution
+  // weighing moments against forces in SI units (a fixed 1 m wrench length) it did not: 0.17
+  // speed error and 0.15 rad of roll here, against HyQ's 0.13 and 0.04.
+  const double s = 0.3;
+  RobotModel m = *ScaledHyq(s);
+  for (BodySpec& b : m.bodies) b.damping *= std::pow(s, 4.5);
+  const Derived h = Derive(test_util::Hyq());
+  const Derived r = Derive(std::make_shared<const RobotModel>(m));
+  PlantParams pr = r.d.plant;
+  pr.sim.control_period = h.d.plant.sim.control_period * std::sqrt(s);
+  pr.sim.step = h.d.plant.sim.step * std::sqrt(s);
+  TrotRunOptions opt;
+  opt.duration = 8;
+  opt.settle_time = 2;
+  const double fr = 0.3;
+  const TrotSummary a = RunTrot(h.model, h.d.plant, DefaultTrotPolicy(*h.model, *h.legs, h.d.SpeedAtFroude(fr)),
+                                h.d.trot, opt);
+  TrotRunOptions opt_r = opt;
+  opt_r.duration *= std::sqrt(s);
+  opt_r.settle_time *= std::sqrt(s);
+  const TrotSummary b = RunTrot(r.model, pr, DefaultTrotPolicy(*r.model, *r.legs, r.d.SpeedAtFroude(fr)), r.d.trot,
+                                opt_r);
+  ASSERT_FALSE(a.fell);
+  ASSERT_FALSE(b.fell) << b.message;
+  std::printf("  [similarity] HyQ: speed error %.4f, max roll %.4f; HyQ x %.1f: %.4f, %.4f\n", a.speed_error,
+              a.max_roll, s, b.speed_error, b.max_roll);
+  EXPECT_NEAR(b.speed_error, a.speed_error, 0.02);
+  EXPECT_LT(b.max_roll, 1.5 * a.max_roll);
+  EXPECT_LT(b.max_pitch, 1.5 * a.max_pitch);
+}
 
 TEST(RobotDefaults, ASmallRobotGetsAStepItStandsOn) {
   // HyQ at s = 0.2 (0.68 kg, hip 12 cm): the apparent foot mass falls as s³ but the contact's

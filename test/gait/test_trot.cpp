@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "gait/leg_kinematics.h"
@@ -108,6 +109,62 @@ TEST(Trot, InvDynInAStaticFourFootStanceReproducesTheFootLoadsOfContactRestWithi
   // The centre of pressure of the InvDyn loads lies under the centre of mass.
   EXPECT_NEAR(moment_xy[0] / sum_fz, 0, 1e-6);
   EXPECT_NEAR(moment_xy[1] / sum_fz, 0, 1e-6);
+}
+
+TEST(Trot, StanceForcesAreTheLeastSquaresFitWithMomentsInForceUnits) {
+  // Two diagonal feet cannot push a moment about the line through them, so the base wrench is
+  // met in the least-squares sense, with the moment rows divided by the moment length ℓ.
+  // Checked against the weighted least squares written out here (pseudo-inverse of the
+  // weighted rows), and with four feet, where the wrench is met exactly, ℓ must not matter.
+  const ModelPtr& model = Hyq();
+  Plant plant(model, PlantParams{});
+  StandOnGround(plant, 0.0);
+  const Vector udot(plant.NumMobilities(), 0.0);
+  const SimTK::SpatialVec W(Vec3(3, -2, 1), Vec3(10, -5, 0));
+  std::vector<bool> diagonal(plant.NumFeet(), false);
+  diagonal[0] = diagonal[3] = true;  // lf, rh
+  const Vector tau0 = plant.InverseDynamics(udot);
+  const Vec3 p_GB = plant.BasePose().p();
+  std::vector<StaticStance> fits;
+  for (double l : {1.0, 0.3}) {
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6);
+    Eigen::VectorXd b(6);
+    for (int r = 0; r < 3; ++r) {
+      b(r) = (tau0[r] + W[0][r]) / l;
+      b(3 + r) = tau0[3 + r] + W[1][r];
+    }
+    int k = 0;
+    for (int foot : {0, 3}) {
+      const Vec3 r = plant.FootPosition(foot) - p_GB;
+      const Eigen::Vector3d rv(r[0], r[1], r[2]);
+      for (int c = 0; c < 3; ++c) {
+        Eigen::Vector3d e = Eigen::Vector3d::Zero();
+        e(c) = 1;
+        A.block<3, 1>(0, 3 * k + c) = rv.cross(e) / l;
+        A(3 + c, 3 * k + c) = 1;
+      }
+      ++k;
+    }
+    const Eigen::VectorXd f = A.completeOrthogonalDecomposition().pseudoInverse() * b;
+    const StaticStance st = SolveStanceDynamics(plant, udot, diagonal, W, l);
+    k = 0;
+    for (int foot : {0, 3}) {
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(st.foot_forces[foot][c], f(3 * k + c), 1e-8 * 850) << "l " << l;
+      ++k;
+    }
+    fits.push_back(st);
+  }
+  // The trade-off differs with ℓ (the test would not see a solver that ignored it) ...
+  double diff = 0;
+  for (int foot : {0, 3}) diff = std::max(diff, (fits[0].foot_forces[foot] - fits[1].foot_forces[foot]).norm());
+  EXPECT_GT(diff, 1.0);
+  // ... and with all four feet it does not: the wrench is met exactly either way.
+  const std::vector<bool> all(plant.NumFeet(), true);
+  const StaticStance s1 = SolveStanceDynamics(plant, udot, all, W, 1.0), s2 = SolveStanceDynamics(plant, udot, all, W, 0.3);
+  EXPECT_LT(s1.base_residual, 1e-8);
+  EXPECT_LT(s2.base_residual, 1e-8);
+  for (int foot = 0; foot < plant.NumFeet(); ++foot)
+    EXPECT_LT((s1.foot_forces[foot] - s2.foot_forces[foot]).norm(), 1e-8 * 850);
 }
 
 // ------------------------------------------------------------------------------------------
