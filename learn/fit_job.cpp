@@ -22,8 +22,7 @@ Json FitJobSummary::ToJson(const FitJobOptions& o) const {
   if (!o.table_csv.empty()) j["table_csv"] = o.table_csv;
   if (!o.plots.empty()) j["plots"] = Json{{"dir", o.plots}, {"status", plots}};
   j["clamped"] = clamped;
-  j["screened"] = Json::array();
-  for (const PolicyScreen& p : screened) j["screened"].push_back(p.ToJson());
+  j["screened"] = gaitlab::ToJson(screened);
   return j;
 }
 

@@ -224,61 +224,69 @@ Json PolicyScreen::ToJson() const {
   return Json{{"source", source}, {"speed", speed}, {"kept", kept}, {"reason", reason}};
 }
 
+namespace {
+// The verdict on one policy from the learn.json beside its file (kept when there is none, or no
+// validation in it).
+PolicyScreen Verdict(const LearnedPolicy& lp) {
+  PolicyScreen s;
+  s.source = lp.source;
+  s.speed = lp.speed;
+  const std::filesystem::path learn = std::filesystem::path(lp.source).parent_path() / "learn.json";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(learn, ec)) return s;
+  const std::string where = learn.string();
+  const Json j = ReadJsonFile(where);
+  if (!j.is_object() || !j.contains("validation") || !j["validation"].is_object()) return s;
+  const Json& v = j["validation"];
+  auto field = [&](const char* run, const char* name) -> const Json& {
+    Require(v.contains(run) && v[run].is_object() && v[run].contains(name),
+            where + ": validation." + run + "." + name + " missing");
+    return v[run][name];
+  };
+  Require(field("learned", "fell").is_boolean() && field("learned", "speed_error").is_number() &&
+              field("initial", "speed_error").is_number(),
+          where + ": validation.learned.fell must be a boolean and validation.*.speed_error numbers");
+  const double duration = v.contains("duration") && v["duration"].is_number() ? v["duration"].get<double>() : 0;
+  const std::string run = "its " + FormatNumber(duration) + " s validation";
+  const double learned = field("learned", "speed_error").get<double>();
+  const double initial = field("initial", "speed_error").get<double>();
+  if (field("learned", "fell").get<bool>()) {
+    s.kept = false;
+    s.reason = run + " fell";
+  } else if (learned > initial) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " missed the speed by %.1f%%, the initial policy's by %.1f%%", 100 * learned,
+                  100 * initial);
+    s.kept = false;
+    s.reason = run + buf;
+  }
+  return s;
+}
+}  // namespace
+
 std::vector<PolicyScreen> ScreenLearnedPolicies(std::vector<LearnedPolicy>* policies) {
-  namespace fs = std::filesystem;
   std::vector<PolicyScreen> out;
   std::vector<LearnedPolicy> kept;
   for (LearnedPolicy& lp : *policies) {
-    PolicyScreen s;
-    s.source = lp.source;
-    s.speed = lp.speed;
-    const fs::path learn = fs::path(lp.source).parent_path() / "learn.json";
-    std::error_code ec;
-    if (fs::is_regular_file(learn, ec)) {
-      const std::string where = learn.string();
-      const Json j = ReadJsonFile(where);
-      if (j.is_object() && j.contains("validation") && j["validation"].is_object()) {
-        const Json& v = j["validation"];
-        auto field = [&](const char* run, const char* name) -> const Json& {
-          Require(v.contains(run) && v[run].is_object() && v[run].contains(name),
-                  where + ": validation." + run + "." + name + " missing");
-          return v[run][name];
-        };
-        Require(field("learned", "fell").is_boolean() && field("learned", "speed_error").is_number() &&
-                    field("initial", "speed_error").is_number(),
-                where + ": validation.learned.fell must be a boolean and validation.*.speed_error numbers");
-        const double duration = v.contains("duration") && v["duration"].is_number() ? v["duration"].get<double>() : 0;
-        const std::string run = "its " + FormatNumber(duration) + " s validation";
-        const double learned = field("learned", "speed_error").get<double>();
-        const double initial = field("initial", "speed_error").get<double>();
-        char buf[160];
-        if (field("learned", "fell").get<bool>()) {
-          s.kept = false;
-          s.reason = run + " fell";
-        } else if (learned > initial) {
-          std::snprintf(buf, sizeof buf, " missed the speed by %.1f%%, the initial policy's by %.1f%%", 100 * learned,
-                        100 * initial);
-          s.kept = false;
-          s.reason = run + buf;
-        }
-      }
-    }
-    if (s.kept) kept.push_back(std::move(lp));
-    out.push_back(std::move(s));
+    out.push_back(Verdict(lp));
+    if (out.back().kept) kept.push_back(std::move(lp));
   }
   *policies = std::move(kept);
   return out;
+}
+
+Json ToJson(const std::vector<PolicyScreen>& verdicts) {
+  Json j = Json::array();
+  for (const PolicyScreen& v : verdicts) j.push_back(v.ToJson());
+  return j;
 }
 
 std::string ScreenReport(const std::vector<PolicyScreen>& verdicts) {
   std::string out;
   size_t kept = 0;
   for (const PolicyScreen& v : verdicts) {
-    if (v.kept) {
-      ++kept;
-      continue;
-    }
-    out += "  left out: " + v.source + " (" + FormatNumber(v.speed) + " m/s): " + v.reason + "\n";
+    if (v.kept) ++kept;
+    else out += "  left out: " + v.source + " (" + FormatNumber(v.speed) + " m/s): " + v.reason + "\n";
   }
   return "screened (learn.json validation): " + std::to_string(kept) + " of " + std::to_string(verdicts.size()) +
          " policies fitted\n" + out;
@@ -286,11 +294,9 @@ std::string ScreenReport(const std::vector<PolicyScreen>& verdicts) {
 
 std::vector<PolicyScreen> ScreenAndCheck(std::vector<LearnedPolicy>* policies, const std::string& where) {
   std::vector<PolicyScreen> verdicts = ScreenLearnedPolicies(policies);
-  std::vector<double> speeds;
-  for (const LearnedPolicy& p : *policies) speeds.push_back(p.speed);
-  std::sort(speeds.begin(), speeds.end());
-  const bool enough = !speeds.empty() && speeds.back() - speeds.front() > kSameSpeed;
-  if (!enough) {
+  const auto [lo, hi] = std::minmax_element(policies->begin(), policies->end(),
+                                            [](const auto& a, const auto& b) { return a.speed < b.speed; });
+  if (policies->empty() || hi->speed - lo->speed <= kSameSpeed) {
     std::string dropped;
     for (const PolicyScreen& v : verdicts)
       if (!v.kept) dropped += (dropped.empty() ? "" : "; ") + v.source + ": " + v.reason;

@@ -143,7 +143,11 @@ struct PolicyScreen {
 /// learn.json if it is unreadable or its validation lacks the fields the verdict needs.
 std::vector<PolicyScreen> ScreenLearnedPolicies(std::vector<LearnedPolicy>* policies);
 
-/// The verdicts as report lines: "screened: all N policies kept" or one line per policy left out.
+/// The verdicts as a JSON array of PolicyScreen::ToJson (fit's and table's "screened").
+Json ToJson(const std::vector<PolicyScreen>& verdicts);
+
+/// The verdicts as report lines: "screened (learn.json validation): K of N policies fitted", then
+/// one line per policy left out, with its reason.
 std::string ScreenReport(const std::vector<PolicyScreen>& verdicts);
 
 /// ScreenLearnedPolicies, then ValidateLearnedPolicies on what is left, naming `where` (the

@@ -149,14 +149,12 @@ Json TableJobSummary::ToJson() const {
     if (!r.validation.is_null()) entry["validation"] = r.validation;
     log.push_back(entry);
   }
-  Json screens = Json::array();
-  for (const PolicyScreen& p : screened) screens.push_back(p.ToJson());
   return Json{{"robot", robot},
               {"speeds", log},
               {"learning_wall_time", learning_wall_time},
               {"session_wall_time", session_wall_time},
               {"fit", fit.ToJson()},
-              {"screened", screens},
+              {"screened", gaitlab::ToJson(screened)},
               {"plots", plots}};
 }
 

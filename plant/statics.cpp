@@ -20,13 +20,15 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
   out.foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
   Eigen::VectorXd target(nb);
   for (int r = 0; r < 3; ++r) {
-    target(r) = (tau0[r] + W_base[0][r]) / moment_length;  // moment rows in force units
+    target(r) = tau0[r] + W_base[0][r];
     target(3 + r) = tau0[3 + r] + W_base[1][r];
   }
   if (!feet.empty()) {
     // Base rows: sum_i J_i,b^T f_i = target, with the free base's J_i,b^T f = [r_i x f; f]
     // (r_i from the base origin to foot i; its mobilities are the angular and the linear
     // velocity of the base origin, both in G).
+    // The moment rows in force units (divided by moment_length), for the least-squares fit.
+    target.head<3>() /= moment_length;
     const SimTK::Vec3 p_GB = plant.BasePose().p();
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nb, 3 * feet.size());
     for (size_t k = 0; k < feet.size(); ++k) {
@@ -43,9 +45,7 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
     out.base_residual = residual.norm();
     for (size_t k = 0; k < feet.size(); ++k) out.foot_forces[feet[k]] = SimTK::Vec3(f(3 * k), f(3 * k + 1), f(3 * k + 2));
   } else {
-    Eigen::VectorXd residual = target;
-    residual.head<3>() *= moment_length;  // N m and N
-    out.base_residual = residual.norm();
+    out.base_residual = target.norm();
   }
   // Joint rows: tau = (M udot + h) - sum_i J_i^T f_i, the second term in one transpose pass.
   const SimTK::Vector Jtf = feet.empty() ? SimTK::Vector(plant.NumMobilities(), 0.0)
