@@ -131,6 +131,7 @@ RobotDefaults DeriveDefaults(const RobotModel& model, const Legs& legs, const Pl
 
   TrotParams& t = d.trot;
   t.speed_ramp = r3(t.speed_ramp * time);
+  t.speed_loop_time = r3(t.speed_loop_time * time);
   t.kp_height = r3(t.kp_height / lambda);
   t.kd_height = r3(t.kd_height * rate);
   t.kd_speed = r3(t.kd_speed * rate);

@@ -24,6 +24,8 @@ bool TrotParams::IsValid(std::string* why) const {
   if (!nonneg(kp_height) || !nonneg(kd_height) || !nonneg(kd_speed) || !nonneg(kp_yaw) || !nonneg(kd_yaw))
     return fail("trot gains (kp_height, kd_height, kd_speed, kp_yaw, kd_yaw) must be >= 0");
   if (!(std::isfinite(wrench_length) && wrench_length > 0)) return fail("trot.wrench_length must be > 0 m");
+  if (!nonneg(speed_loop_time)) return fail("trot.speed_loop_time must be >= 0 s");
+  if (!nonneg(speed_loop_limit)) return fail("trot.speed_loop_limit must be >= 0");
   if (!nonneg(contact_force)) return fail("trot.contact_force must be >= 0 N");
   GainPhase g;
   if (!ParseGainPhase(gain_phase, &g)) return fail("trot.gain_phase must be estimator or wcpg");
@@ -76,6 +78,7 @@ void TrotController::Reset(const Plant& plant) {
   z0_ = meas_.X_GB.p()[2] - meas_.ground_height;  // above the ground under the trunk
   t_ = 0;
   ramp_ = -1;
+  speed_integral_ = 0;
   wcpg_.SetParams(policy_.wcpg);
   wcpg_.Reset();
   PhaseEstimatorParams ep = est_params_;
@@ -169,8 +172,17 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const GainPolicy& g = policy_.gains;
   const Vec3 M_H(g.kp_roll * (0 - rpy.roll) - g.kd_roll * w_H[0], g.kp_pitch * (0 - rpy.pitch) - g.kd_pitch * w_H[1],
                  params_.kp_yaw * WrapPi(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
+  // Forward speed: the RCF's damping toward the command plus its integral (the speed loop, see
+  // TrotParams::speed_loop_time), whose force is capped at speed_loop_limit x the weight.
   const double v_cmd = policy_.wcpg.V * ramp;
-  const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]), mass_scale_ * params_.kd_speed * (0 - v_H[1]),
+  double f_loop = 0;
+  if (params_.speed_loop_time > 0) {
+    const double k = mass_scale_ * params_.kd_speed / params_.speed_loop_time;  // N/m
+    const double cap = params_.speed_loop_limit * model_->TotalMass() * plant.Params().sim.gravity / k;
+    speed_integral_ = std::clamp(speed_integral_ + dt * (v_cmd - v_H[0]), -cap, cap);
+    f_loop = k * speed_integral_;
+  }
+  const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]) + f_loop, mass_scale_ * params_.kd_speed * (0 - v_H[1]),
                  mass_scale_ * (params_.kp_height * (z0_ - (X_GB.p()[2] - m.ground_height)) -
                                 params_.kd_height * (v_H[2] - (m.ground_dhdx * V_GB[1][0] + m.ground_dhdy * V_GB[1][1]))));
   const SimTK::SpatialVec W_G(R_GH * M_H, R_GH * F_H);

@@ -49,6 +49,8 @@ struct TrotParams {
   double kp_height = 3000.0;
   double kd_height = 300.0;
   double kd_speed = 300.0;
+  double speed_loop_time = 0.5;
+  double speed_loop_limit = 0.2;
   double kp_yaw = 100.0;
   double kd_yaw = 100.0;
   double wrench_length = 1.0;
@@ -64,6 +66,10 @@ struct TrotParams {
     v("kp_height", kp_height, "N/m, trunk height stiffness (HyQ; scaled by mass)");
     v("kd_height", kd_height, "N s/m, trunk height damping (HyQ; scaled by mass)");
     v("kd_speed", kd_speed, "N s/m, forward/lateral velocity damping toward the command (HyQ; scaled by mass)");
+    v("speed_loop_time", speed_loop_time,
+      "s, integral time of the forward-speed loop: kd_speed (v_cmd - v) plus kd_speed / this x its integral (HyQ; "
+      "scaled by time; 0: off)");
+    v("speed_loop_limit", speed_loop_limit, "the speed loop's integral force at most this fraction of the weight");
     v("kp_yaw", kp_yaw, "Nm/rad, heading hold");
     v("kd_yaw", kd_yaw, "Nm s/rad, yaw rate damping");
     v("wrench_length", wrench_length,
@@ -124,6 +130,7 @@ class TrotController {
   double mass_scale_ = 1;
   std::array<Eigen::Vector3d, kNumLegs> origin_;
   double t_ = 0, yaw0_ = 0, z0_ = 0, ramp_ = -1;
+  double speed_integral_ = 0;  // m, ∫ (v_cmd − v) dt of the speed loop
   SimTK::Vector tau_;
   TrotDiagnostics diag_;
 };
