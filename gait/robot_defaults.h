@@ -51,8 +51,9 @@
 //                similarity pair: a 2.5 kg robot on HyQ's ground bounces at 30 Hz with 2% damping.)
 //   contact      a foot counts as in stance above 20 N × μ (10% of HyQ's standing foot load);
 //                the compliant joint stops are stiffened like KP (× μλ).
-//   time         speed ramp × √λ; the phase estimator's frequency range and rates × 1/√λ, its
-//                time constants × √λ.
+//   time         speed ramp × √λ; the speed loop's integral time × √λ (its force cap is a fraction
+//                of the weight, not scaled); the phase estimator's frequency range and rates × 1/√λ,
+//                its time constants × √λ.
 //   integration  the fixed step h is the largest sim.step / 2^k (0.5 ms / 2^k: never above the
 //                step the contact models were validated at) at which a semi-explicit
 //                Euler step of the contact oscillator m_seg x'' = −c x' − k x is stable with a

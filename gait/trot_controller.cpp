@@ -172,14 +172,16 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const GainPolicy& g = policy_.gains;
   const Vec3 M_H(g.kp_roll * (0 - rpy.roll) - g.kd_roll * w_H[0], g.kp_pitch * (0 - rpy.pitch) - g.kd_pitch * w_H[1],
                  params_.kp_yaw * WrapPi(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
-  // Forward speed: the RCF's damping toward the command plus its integral (the speed loop, see
-  // TrotParams::speed_loop_time), whose force is capped at speed_loop_limit x the weight.
+  // Forward speed: the RCF's damping toward V plus the speed loop, the integral of the shortfall
+  // from the commanded speed (SetSpeedCommand; TrotParams::speed_loop_time), its force capped at
+  // speed_loop_limit x the weight.
   const double v_cmd = policy_.wcpg.V * ramp;
   double f_loop = 0;
   if (params_.speed_loop_time > 0) {
     const double k = mass_scale_ * params_.kd_speed / params_.speed_loop_time;  // N/m
     const double cap = params_.speed_loop_limit * model_->TotalMass() * plant.Params().sim.gravity / k;
-    speed_integral_ = std::clamp(speed_integral_ + dt * (v_cmd - v_H[0]), -cap, cap);
+    const double v_loop = (speed_command_ >= 0 ? speed_command_ : policy_.wcpg.V) * ramp;
+    speed_integral_ = std::clamp(speed_integral_ + dt * (v_loop - v_H[0]), -cap, cap);
     f_loop = k * speed_integral_;
   }
   const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]) + f_loop, mass_scale_ * params_.kd_speed * (0 - v_H[1]),
@@ -194,6 +196,7 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   }
   for (int j = 0; j < plant.NumJoints(); ++j) tau_[j] = tau_ff[j] + kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]);
 
+  diag_.speed_loop_force = f_loop;
   diag_.phase_error = WrapPi(estimator_.LegPhase(0) - wcpg_.Phase(0));
   diag_.frequency = estimator_.frequency();
   diag_.q_des = q_des;

@@ -11,7 +11,13 @@
 //      dynamics from Simbody (plant/statics.h SolveStanceDynamics, the controller's dynamics model).
 //   4. Trunk stabilisation: a roll/pitch PD (GAIN set), plus yaw, height and forward-speed
 //      terms (TrotParams), as a desired trunk wrench that the same force distribution realises
-//      through the stance legs only, so the foot trajectories are not disturbed.
+//      through the stance legs only, so the foot trajectories are not disturbed.  The forward
+//      term is the RCF's damping toward V, kd_speed (V − v), plus the speed loop: its integral
+//      kd_speed / speed_loop_time × ∫ (v_c − v) dt toward the commanded speed v_c
+//      (SetSpeedCommand), capped at speed_loop_limit × the weight.  The damping alone needs a
+//      standing shortfall to push with — every stride loses forward momentum at touch-down and
+//      in the compliant stance, so the RCF default ran 8–15% slow on HyQ, ANYmal B and Solo12 —
+//      the integral supplies that mean push (≈ 70 N on HyQ at 1 m/s) with no shortfall.
 //   5. Phase estimation: an adaptive frequency oscillator on the roll angle with phase resetting
 //      at touch-down schedules the gains (or the WCPG's own phase, `trot.gain_phase = wcpg`).
 //
@@ -21,8 +27,9 @@
 // from the plant, with no realization of its own.
 //
 // Tuning guide (TrotParams): the trot falls over sideways -> raise trunk roll gains (GAIN set);
-// the trunk sags -> raise kp_height; speed lags the command -> raise kd_speed; the start is
-// violent -> lengthen speed_ramp.
+// the trunk sags -> raise kp_height; speed lags the command -> shorten speed_loop_time or raise
+// kd_speed; the speed oscillates -> lengthen speed_loop_time; the start is violent -> lengthen
+// speed_ramp.
 #pragma once
 
 #include <array>
@@ -91,6 +98,7 @@ struct TrotDiagnostics {
   double phase_error = 0;  ///< rad, estimator phase - WCPG phase of leg LF, wrapped to (-pi, pi]
   double frequency = 0;    ///< Hz, estimated stride frequency
   int ik_unreachable = 0, ik_clamped = 0;  ///< legs this tick
+  double speed_loop_force = 0;  ///< N, the speed loop's integral force along the heading
   SimTK::Vector q_des, qd_des, tau_ff;
 };
 
@@ -108,6 +116,10 @@ class TrotController {
   /// is where inverse dynamics and Jacobians are evaluated) and for the control period.
   const SimTK::Vector& Compute(const RobotMeasurement& m, const Plant& plant);
 
+  /// The speed (m/s) the speed loop holds (TrotParams::speed_loop_time): the task's commanded
+  /// speed, where it is not the policy's V (a learned or generalised policy's V is a parameter
+  /// like L).  Negative: the policy's V (the default).  Ramped in like V.
+  void SetSpeedCommand(double speed) { speed_command_ = speed; }
   const TrotDiagnostics& Diagnostics() const { return diag_; }
   const Legs& LegSet() const { return legs_; }
   const TrotPolicy& Policy() const { return policy_; }
@@ -130,7 +142,8 @@ class TrotController {
   double mass_scale_ = 1;
   std::array<Eigen::Vector3d, kNumLegs> origin_;
   double t_ = 0, yaw0_ = 0, z0_ = 0, ramp_ = -1;
-  double speed_integral_ = 0;  // m, ∫ (v_cmd − v) dt of the speed loop
+  double speed_integral_ = 0;  // m, ∫ (v_loop − v) dt of the speed loop
+  double speed_command_ = -1;  // m/s, SetSpeedCommand
   SimTK::Vector tau_;
   TrotDiagnostics diag_;
 };

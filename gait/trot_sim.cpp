@@ -275,6 +275,7 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
               plant_params);
   const int ticks = TickCount(opt.duration, plant_params.sim.control_period, "duration");
   TrotController ctrl(model, policy, trot_params);
+  ctrl.SetSpeedCommand(opt.target_speed);
   Sensors sensors(opt, plant_params.sim.control_period);
   // With a payload, or a state read with noise or latency, the controller's dynamics model is the
   // nominal robot at the measured state (contact-flag errors alone leave the state exact).

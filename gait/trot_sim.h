@@ -22,7 +22,7 @@ struct TrotRunOptions {
   SimTK::Vec3 push_force{0};     ///< N, in G
   double push_duration = 0;      ///< s
   std::string csv_path;          ///< trajectory CSV (empty: none), written atomically (lib/atomic_file.h)
-  double target_speed = -1;      ///< m/s, speed the speed error is measured against (< 0: the policy's V)
+  double target_speed = -1;      ///< m/s, the task's speed: the speed error is measured against it and the speed loop holds it (< 0: the policy's V)
   // What the controller reads (gait/measurement.h), exact unless set: Gaussian noise drawn per
   // tick from a stream keyed on (noise_seed, tick), and a delay of whole control ticks.
   double joint_noise = 0;        ///< rad, sd on each joint angle; the joint rates get 10/s times it

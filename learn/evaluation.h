@@ -1,8 +1,9 @@
 // Evaluation of trot policies at given speeds on the paper's cost (learn/trot_cost.h): every
 // candidate runs the same episode from the same (unperturbed) start, and the cost weights at each
 // speed are normalised on the RCF default policy's run there, exactly as the learner normalises
-// on its initial policy: the RCF default therefore scores 6 (six terms of 1) at every speed that
-// it trots without a fall, and a lower total is better.
+// on its initial policy: the RCF default therefore scores at most 6 (six terms of 1, less where
+// one of its terms lies below that term's floor, TrotCostFloors: with the speed loop its speed
+// error usually does) at every speed that it trots without a fall, and a lower total is better.
 #pragma once
 
 #include <memory>

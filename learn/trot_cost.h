@@ -66,9 +66,12 @@ void Archive(A& a, TrotCostTerms& t) {
   a(t.speed, t.energy, t.joint_limits, t.torques, t.pitch_roll, t.fall, t.control, t.fell);
 }
 
-/// Floors of the normalisation (the weight of a term is 1 / max(initial term, floor)).
+/// Floors of the normalisation (the weight of a term is 1 / max(initial term, floor)).  The speed
+/// error's, 5%, is above what a 6 s episode measures of a policy whose speed loop holds its speed
+/// (gait/trot_controller.h): the residual varies by ~1% from one small parameter change to the
+/// next, and a 2% floor let that noise outweigh the cost's other terms.
 struct TrotCostFloors {
-  double speed = 0.02, energy = 0.05, joint_limits = 0.01, torques = 100.0, pitch_roll = 1e-5, control = 1e-3;
+  double speed = 0.05, energy = 0.05, joint_limits = 0.01, torques = 100.0, pitch_roll = 1e-5, control = 1e-3;
 };
 
 /// The c_x of the seed's cost.

@@ -29,7 +29,7 @@ void RegisterEvaluate(CLI::App& root) {
   cmd->add_option("--threads", args->job.run.threads, "threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--out", args->job.out, "also write the JSON result to this file");
   cmd->footer("Each speed's cost weights are normalised on the RCF default's run there (it scores 6 when it "
-              "does not fall); lower is better.  Parameter groups for --config/--set: trot, contact, ground, "
+              "does not fall and no term is below its floor); lower is better.  Parameter groups for --config/--set: trot, contact, ground, "
               "limits, sim.");
   cmd->callback([args] {
     EvaluateJobOptions job = args->job;

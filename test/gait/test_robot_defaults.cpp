@@ -55,6 +55,7 @@ TEST(RobotDefaults, HyqTheReferenceGetsItsTunedValues) {
   EXPECT_EQ(h.d.trot.kd_yaw, tuned.kd_yaw);
   EXPECT_EQ(h.d.trot.contact_force, tuned.contact_force);
   EXPECT_EQ(h.d.trot.speed_ramp, tuned.speed_ramp);
+  EXPECT_EQ(h.d.trot.speed_loop_time, tuned.speed_loop_time);
   EXPECT_EQ(h.d.trot.wrench_length, tuned.wrench_length);
   EXPECT_EQ(h.d.trot.kp_height, tuned.kp_height);
   EXPECT_EQ(h.d.trot.estimator.f_max, tuned.estimator.f_max);
@@ -125,6 +126,8 @@ TEST_P(Similarity, ScaledHyqGetsEverySettingByItsDimension) {
   EXPECT_NEAR(r.d.trot.contact_force / h.d.trot.contact_force / (s * s * s), 1, tol);
   EXPECT_NEAR(r.d.trot.kp_yaw / h.d.trot.kp_yaw / std::pow(s, 4), 1, tol);
   EXPECT_NEAR(r.d.trot.speed_ramp / h.d.trot.speed_ramp / std::sqrt(s), 1, tol);
+  EXPECT_NEAR(r.d.trot.speed_loop_time / h.d.trot.speed_loop_time / std::sqrt(s), 1, tol);  // a time
+  EXPECT_EQ(r.d.trot.speed_loop_limit, h.d.trot.speed_loop_limit);                        // a force ratio
   EXPECT_NEAR(r.d.trot.wrench_length / h.d.trot.wrench_length / s, 1, tol);  // a length
   EXPECT_NEAR(r.d.trot.estimator.f_max / h.d.trot.estimator.f_max * std::sqrt(s), 1, tol);
   EXPECT_NEAR(r.d.plant.contact.stiffness / h.d.plant.contact.stiffness / s, 1, tol);

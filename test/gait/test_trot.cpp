@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "gait/leg_kinematics.h"
+#include "gait/robot_defaults.h"
 #include "gait/trot_controller.h"
 #include "gait/trot_policy.h"
 #include "gait/trot_sim.h"
@@ -312,7 +313,7 @@ TEST(Trot, ThePhaseEstimatorLocksWithinThreeStridesInTheClosedLoop) {
   // speed_ramp, 1 s): lock is judged three strides after that. During the ramp LF lands up to
   // 0.4 rad before its WCPG touch-down, and the estimator follows the measured touch-down.
   const double stride = 1 / policy.wcpg.f, t_lock = TrotParams{}.speed_ramp + 3 * stride;
-  double sum_abs = 0, sum_sq = 0, max_abs = 0, max_first = 0;
+  double sum_abs = 0, sum_sq = 0, max_abs = 0, max_first = 0, sum_signed = 0;
   int n = 0;
   std::vector<double> stride_abs(16, 0.0);  // mean |error| per stride, for the record
   std::vector<int> stride_n(16, 0);
@@ -331,6 +332,7 @@ TEST(Trot, ThePhaseEstimatorLocksWithinThreeStridesInTheClosedLoop) {
                                     td_lead.push_back(std::remainder(d.wcpg_phase[0], 2 * M_PI));
                                   was_contact = d.contact[0];
                                   if (plant.Time() > t_lock) {
+                                    sum_signed += d.phase_error;
                                     sum_abs += e;
                                     sum_sq += e * e;
                                     max_abs = std::max(max_abs, e);
@@ -349,7 +351,17 @@ TEST(Trot, ThePhaseEstimatorLocksWithinThreeStridesInTheClosedLoop) {
   std::printf("\n  [phase] WCPG phase of LF at its measured touch-downs (rad):");
   for (double x : td_lead) std::printf(" %+.3f", x);
   std::printf("\n");
-  EXPECT_LT(mean, 0.1);
+  // Locked: the estimator follows the measured touch-downs, so its phase leads the WCPG's by
+  // what the feet lead their nominal touch-down (LF lands at WCPG phase −ℓ: error +ℓ), steadily.
+  double lead = 0;
+  int n_lead = 0;
+  for (double x : td_lead) lead -= x, ++n_lead;  // touch-downs before t_lock included: all small
+  lead /= std::max(1, n_lead);
+  const double mean_signed = sum_signed / n;
+  std::printf("  [phase] mean signed error %.4f rad, mean touch-down lead %.4f rad\n", mean_signed, lead);
+  EXPECT_LT(mean, 0.15);  // 2.4% of a stride
+  EXPECT_NEAR(mean_signed, lead, 0.05);
+  EXPECT_LT(rms - std::abs(mean_signed), 0.05);  // and steady about it
   EXPECT_NEAR(s.phase_error_rms, rms, 1e-9);
   EXPECT_NEAR(s.frequency, policy.wcpg.f, 0.05 * policy.wcpg.f);
 }
@@ -400,6 +412,67 @@ TEST(Trot, AThreeSecondTrotAtOneMetrePerSecondDoesNotFallMovesForwardAndStaysWit
   EXPECT_LE(s.joint_limit_fraction, 1.0);
   for (int g = 0; g < 3; ++g) EXPECT_LE(s.max_torque[g], 150.0) << JointGroupName(g);
   EXPECT_LE(max_tau, 150.0);
+}
+
+// The speed loop (TrotParams::speed_loop_time): an integral on the speed error leaves no steady
+// shortfall, whatever the stride loses per step; without it the RCF default runs slow (the
+// proportional term alone needs a standing error to push).  Its force, replayed here from the
+// base velocity the plant reports at every tick (k ∫ (v_cmd − v) dt, clamped at the cap), is the
+// controller's, stays within the cap and on average pushes forward; with a zero cap
+// the run is bit for bit the run without the loop.
+TEST(Trot, TheSpeedLoopLeavesNoSteadyShortfallAndItsForceIsTheCappedIntegral) {
+  const ModelPtr& model = Hyq();
+  const TrotPolicy policy = DefaultTrotPolicy(*model, HyqLegs(), 1.0);
+  TrotRunOptions opt;
+  opt.duration = 6.0;
+  opt.settle_time = 3.0;
+  const TrotParams on;
+  ASSERT_GT(on.speed_loop_time, 0);
+  const double dt = PlantParams{}.sim.control_period;
+  const double k = model->TotalMass() / kHyqMass * on.kd_speed / on.speed_loop_time;  // N/m
+  const double cap = on.speed_loop_limit * model->TotalMass() * PlantParams{}.sim.gravity;  // N
+  // The controller's tick k sees the state after step k − 1 (the settled start, at rest, for k = 0).
+  double integral = 0, v_prev = 0, t = 0, max_diff = 0, max_force = 0, sum_force = 0;
+  long n = 0;
+  const TrotSummary s = RunTrot(model, PlantParams{}, policy, on, opt, [&](const Plant& plant, const TrotController& c) {
+    const double v_cmd = policy.wcpg.V * std::min(1.0, t / on.speed_ramp);
+    integral = std::clamp(integral + dt * (v_cmd - v_prev), -cap / k, cap / k);
+    const double f = c.Diagnostics().speed_loop_force;
+    max_diff = std::max(max_diff, std::abs(f - k * integral));
+    max_force = std::max(max_force, std::abs(f));
+    if (t >= opt.settle_time) sum_force += f, ++n;
+    const Rotation R_GH(plant.BaseRpy().yaw, SimTK::ZAxis);
+    v_prev = (~R_GH * plant.BaseVelocity()[1])[0];
+    t += dt;
+  });
+  TrotParams off = on;
+  off.speed_loop_time = 0;
+  const TrotSummary p = RunTrot(model, PlantParams{}, policy, off, opt);
+  TrotParams zero_cap = on;
+  zero_cap.speed_loop_limit = 0;
+  const TrotSummary z = RunTrot(model, PlantParams{}, policy, zero_cap, opt);
+  // The loop holds the task's speed (TrotRunOptions::target_speed), not the policy's V.
+  TrotRunOptions slower = opt;
+  slower.target_speed = 0.9 * policy.wcpg.V;
+  const TrotSummary c = RunTrot(model, PlantParams{}, policy, on, slower);
+  std::printf("  [speed loop] mean speed over [3, 6] s: %.4f m/s with the loop, %.4f without (command %.2f), "
+              "%.4f commanded %.2f with V = %.2f; loop force mean %.1f N, max %.1f N (cap %.1f N), "
+              "|f - replayed| <= %.2g N\n",
+              s.mean_speed, p.mean_speed, policy.wcpg.V, c.mean_speed, slower.target_speed, policy.wcpg.V,
+              sum_force / n, max_force, cap, max_diff);
+  ASSERT_FALSE(c.fell);
+  EXPECT_NEAR(c.mean_speed, slower.target_speed, 0.02 * slower.target_speed);
+  ASSERT_FALSE(s.fell);
+  ASSERT_FALSE(p.fell);
+  EXPECT_NEAR(s.mean_speed, policy.wcpg.V, 0.02 * policy.wcpg.V);  // integral action: no steady error
+  EXPECT_LT(p.mean_speed, 0.93 * policy.wcpg.V);  // the proportional term alone leaves a shortfall
+  // The first tick sees the settled start's residual velocity (mm/s), which the observer cannot:
+  // dt × 1 mm/s × k ≈ 6e-4 N.
+  EXPECT_LT(max_diff, 1e-3);
+  EXPECT_LE(max_force, cap * (1 + 1e-12));
+  EXPECT_GT(sum_force / n, 0);  // the stride loses forward momentum; the loop makes it up
+  EXPECT_EQ(z.mean_speed, p.mean_speed);
+  EXPECT_EQ(z.energy, p.energy);
 }
 
 // ------------------------------------------------------------------------------------------
