@@ -172,12 +172,12 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const GainPolicy& g = policy_.gains;
   const Vec3 M_H(g.kp_roll * (0 - rpy.roll) - g.kd_roll * w_H[0], g.kp_pitch * (0 - rpy.pitch) - g.kd_pitch * w_H[1],
                  params_.kp_yaw * WrapPi(yaw0_ - rpy.yaw) - params_.kd_yaw * w_H[2]);
-  // Forward speed: the RCF's damping toward V plus the speed loop, the integral of the shortfall
-  // from the commanded speed (SetSpeedCommand; TrotParams::speed_loop_time), its force capped at
-  // speed_loop_limit x the weight.
+  // Forward speed: the RCF's damping toward V, plus (TrotParams::speed_loop) the integral of the
+  // shortfall from the commanded speed (SetSpeedCommand), its force capped at speed_loop_limit x
+  // the weight.
   const double v_cmd = policy_.wcpg.V * ramp;
   double f_loop = 0;
-  if (params_.speed_loop_time > 0) {
+  if (params_.speed_loop && params_.speed_loop_time > 0) {
     const double k = mass_scale_ * params_.kd_speed / params_.speed_loop_time;  // N/m
     const double cap = params_.speed_loop_limit * model_->TotalMass() * plant.Params().sim.gravity / k;
     const double v_loop = (speed_command_ >= 0 ? speed_command_ : policy_.wcpg.V) * ramp;

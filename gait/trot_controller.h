@@ -12,12 +12,14 @@
 //   4. Trunk stabilisation: a roll/pitch PD (GAIN set), plus yaw, height and forward-speed
 //      terms (TrotParams), as a desired trunk wrench that the same force distribution realises
 //      through the stance legs only, so the foot trajectories are not disturbed.  The forward
-//      term is the RCF's damping toward V, kd_speed (V − v), plus the speed loop: its integral
-//      kd_speed / speed_loop_time × ∫ (v_c − v) dt toward the commanded speed v_c
+//      term is the RCF's damping toward V, kd_speed (V − v), and, with trot.speed_loop, its
+//      integral kd_speed / speed_loop_time × ∫ (v_c − v) dt toward the commanded speed v_c
 //      (SetSpeedCommand), capped at speed_loop_limit × the weight.  The damping alone needs a
 //      standing shortfall to push with — every stride loses forward momentum at touch-down and
-//      in the compliant stance, so the RCF default ran 8–15% slow on HyQ, ANYmal B and Solo12 —
-//      the integral supplies that mean push (≈ 70 N on HyQ at 1 m/s) with no shortfall.
+//      in the compliant stance, so the RCF default runs 8–15% slow on HyQ, ANYmal B and Solo12 —
+//      the integral supplies that mean push (≈ 70 N on HyQ at 1 m/s) with no shortfall.  It is
+//      off by default: PI2 learned worse policies at low speeds with it (README, "Speed loop"),
+//      and the shipped gait tables were learned without it.
 //   5. Phase estimation: an adaptive frequency oscillator on the roll angle with phase resetting
 //      at touch-down schedules the gains (or the WCPG's own phase, `trot.gain_phase = wcpg`).
 //
@@ -27,8 +29,8 @@
 // from the plant, with no realization of its own.
 //
 // Tuning guide (TrotParams): the trot falls over sideways -> raise trunk roll gains (GAIN set);
-// the trunk sags -> raise kp_height; speed lags the command -> shorten speed_loop_time or raise
-// kd_speed; the speed oscillates -> lengthen speed_loop_time; the start is violent -> lengthen
+// the trunk sags -> raise kp_height; speed lags the command -> speed_loop = true, or raise kd_speed;
+// with the loop the speed oscillates -> lengthen speed_loop_time; the start is violent -> lengthen
 // speed_ramp.
 #pragma once
 
@@ -56,6 +58,7 @@ struct TrotParams {
   double kp_height = 3000.0;
   double kd_height = 300.0;
   double kd_speed = 300.0;
+  bool speed_loop = false;
   double speed_loop_time = 0.5;
   double speed_loop_limit = 0.2;
   double kp_yaw = 100.0;
@@ -73,9 +76,10 @@ struct TrotParams {
     v("kp_height", kp_height, "N/m, trunk height stiffness (HyQ; scaled by mass)");
     v("kd_height", kd_height, "N s/m, trunk height damping (HyQ; scaled by mass)");
     v("kd_speed", kd_speed, "N s/m, forward/lateral velocity damping toward the command (HyQ; scaled by mass)");
-    v("speed_loop_time", speed_loop_time,
-      "s, integral time of the forward-speed loop: kd_speed (v_cmd - v) plus kd_speed / this x its integral (HyQ; "
-      "scaled by time; 0: off)");
+    v("speed_loop", speed_loop,
+      "add the speed loop: the forward force kd_speed (V - v) gets kd_speed / speed_loop_time x the integral of the "
+      "shortfall from the commanded speed (off by default: see gait/trot_controller.h)");
+    v("speed_loop_time", speed_loop_time, "s, the speed loop's integral time (HyQ; scaled by time)");
     v("speed_loop_limit", speed_loop_limit, "the speed loop's integral force at most this fraction of the weight");
     v("kp_yaw", kp_yaw, "Nm/rad, heading hold");
     v("kd_yaw", kd_yaw, "Nm s/rad, yaw rate damping");
@@ -116,7 +120,7 @@ class TrotController {
   /// is where inverse dynamics and Jacobians are evaluated) and for the control period.
   const SimTK::Vector& Compute(const RobotMeasurement& m, const Plant& plant);
 
-  /// The speed (m/s) the speed loop holds (TrotParams::speed_loop_time): the task's commanded
+  /// The speed (m/s) the speed loop holds (TrotParams::speed_loop): the task's commanded
   /// speed, where it is not the policy's V (a learned or generalised policy's V is a parameter
   /// like L).  Negative: the policy's V (the default).  Ramped in like V.
   void SetSpeedCommand(double speed) { speed_command_ = speed; }

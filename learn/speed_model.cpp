@@ -11,6 +11,7 @@
 #include "lib/format.h"
 #include "lib/io.h"
 #include "lib/json.h"
+#include "learn/trot_cost.h"
 
 namespace gaitlab {
 namespace {
@@ -253,10 +254,10 @@ PolicyScreen Verdict(const LearnedPolicy& lp) {
   if (field("learned", "fell").get<bool>()) {
     s.kept = false;
     s.reason = run + " fell";
-  } else if (learned > initial) {
+  } else if (learned > std::max(initial, TrotCostFloors{}.speed)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, " missed the speed by %.1f%%, the initial policy's by %.1f%%", 100 * learned,
-                  100 * initial);
+    std::snprintf(buf, sizeof buf, " missed the speed by %.1f%%, the initial policy's by %.1f%% (tolerated: %.0f%%)",
+                  100 * learned, 100 * initial, 100 * TrotCostFloors{}.speed);
     s.kept = false;
     s.reason = run + buf;
   }

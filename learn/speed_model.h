@@ -11,7 +11,8 @@
 // noise, and a set of policies that disagree on it was not learned under one setting.  Before the
 // fit, `gaitlab fit` and `gaitlab table` screen the policies by their learning runs' final
 // validation (ScreenLearnedPolicies; speed_model.screen): a policy that fell there or lost more of
-// its speed than the initial policy did is left out and named.
+// its speed than the initial policy did (and more than the cost's 2% speed floor) is left out and
+// named.
 //
 // Groups.  Four GaussianProcess objects (and their constant and linear alternatives).  The gain groups share one set of hyperparameters (l,
 // sf2, sn2) over their outputs (see learn/gp.h for why sharing is the better choice with 6-8
@@ -126,9 +127,12 @@ std::vector<LearnedPolicy> LoadLearnedPolicies(const std::string& dir);
 /// The verdict on one learned policy from its learning folder's final check (learn.json's
 /// "validation": `validate` s of the learned and of the initial policy from exact starts, longer
 /// than the rollouts PI2 saw).  A policy is dropped from the speed model when that run fell, or
-/// when it ran further from its target speed than the initial policy did: PI2 only sees its
-/// rollouts, and a policy that holds its speed for them but loses it later (a stumble, a drift in
-/// heading) is not a gait for that speed; fitted, it pulls the model's neighbouring speeds with it.
+/// when it ran further from its target speed than the initial policy did and than the cost's
+/// speed-error floor (TrotCostFloors::speed, 2%: with trot.speed_loop the initial policy holds its
+/// speed to a fraction of a per cent, and the cost does not weigh errors below the floor more):
+/// PI2 only sees its rollouts, and a policy that holds its speed for them but loses it later (a
+/// stumble, a drift in heading) is not a gait for that speed; fitted, it pulls the model's
+/// neighbouring speeds with it.
 struct PolicyScreen {
   std::string source;    ///< the policy file
   double speed{0.0};     ///< m/s, its learned speed
@@ -219,7 +223,7 @@ struct SpeedModelOptions {
       "auto: the simplest model whose leave-one-speed-out score is within this fraction of the best wins");
     v("screen", screen,
       "leave out a learned policy whose final validation run (learn.json) fell or missed its speed by more than "
-      "the initial policy's (ScreenLearnedPolicies)");
+      "the initial policy's and than 2% (ScreenLearnedPolicies)");
   }
   /// False, naming the field (and the group for GP options), if an option is out of range.
   bool IsValid(std::string* why) const;

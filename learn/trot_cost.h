@@ -66,12 +66,13 @@ void Archive(A& a, TrotCostTerms& t) {
   a(t.speed, t.energy, t.joint_limits, t.torques, t.pitch_roll, t.fall, t.control, t.fell);
 }
 
-/// Floors of the normalisation (the weight of a term is 1 / max(initial term, floor)).  The speed
-/// error's, 5%, is above what a 6 s episode measures of a policy whose speed loop holds its speed
-/// (gait/trot_controller.h): the residual varies by ~1% from one small parameter change to the
-/// next, and a 2% floor let that noise outweigh the cost's other terms.
+/// Floors of the normalisation (the weight of a term is 1 / max(initial term, floor)).  The RCF
+/// default misses its speed by 8% or more at every learned speed of the shipped tables, well above
+/// the speed error's floor.  With trot.speed_loop it holds its speed to a fraction of a per cent,
+/// the weight becomes 1 / 0.02 = 50, and the ~1% by which a 6 s episode's residual varies between
+/// neighbouring policies outweighs the other terms (README, "Speed loop").
 struct TrotCostFloors {
-  double speed = 0.05, energy = 0.05, joint_limits = 0.01, torques = 100.0, pitch_roll = 1e-5, control = 1e-3;
+  double speed = 0.02, energy = 0.05, joint_limits = 0.01, torques = 100.0, pitch_roll = 1e-5, control = 1e-3;
 };
 
 /// The c_x of the seed's cost.

@@ -19,7 +19,8 @@ Writes DIR/campaign.csv (one row per robot) and DIR/robots/ (URDF + parameters J
 line per robot, the pass rate and the count of each failure class.
 
 usage: campaign.py N [DIR] [--gaitlab BIN] [--froude 0.1] [--duration 10] [--first-seed 1]
-                   [--jobs 1] [--check]      (--check: exit 1 unless every robot passed)
+                   [--jobs 1] [--check] [--set G.F=V ...]
+                   (--check: exit 1 unless every robot passed; --set: passed to the trot runs)
 """
 import argparse
 import collections
@@ -81,7 +82,8 @@ def one_robot(seed, a, has_froude):
         return dict(row, **{"class": "unsteady standing"})
 
     speed = ["--froude", str(a.froude)] if has_froude else ["--speed", repr(row["speed"])]
-    rc, out, err = run([a.gaitlab, "simulate", "--urdf", urdf, *speed, "--duration", str(a.duration), "--json"])
+    sets = [x for s in a.set for x in ("--set", s)]
+    rc, out, err = run([a.gaitlab, "simulate", "--urdf", urdf, *speed, "--duration", str(a.duration), *sets, "--json"])
     if rc != 0:
         return dict(row, **{"class": "leg error", "message": err})
     s = json.loads(out)
@@ -108,6 +110,8 @@ def main(argv):
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=1, help="robots run at once")
     ap.add_argument("--check", action="store_true", help="exit 1 unless every robot passed")
+    ap.add_argument("--set", action="append", default=[], metavar="GROUP.FIELD=VALUE",
+                    help="passed to the trot runs' gaitlab simulate (repeatable), e.g. trot.speed_loop=true")
     a = ap.parse_args(argv)
     if a.n < 1 or a.jobs < 1 or not (a.froude > 0) or not (a.duration > 0):
         ap.error("N and --jobs must be >= 1, --froude and --duration > 0")

@@ -4,7 +4,7 @@ derived defaults and on the robot's shipped gait table (data/robots/<name>/gait_
 commanded speed, mean speed, speed error, max |roll| / |pitch|, cost of transport and falls.
 
 usage: froude_table.py [--gaitlab BIN] [--robots hyq,anymal_b,solo12] [--froude 0.02,0.1,0.3]
-                       [--duration 10] [--json OUT]
+                       [--duration 10] [--json OUT] [--set G.F=V ...]
 Prints a Markdown table. Every run is one `gaitlab simulate --robot R --froude FR [--table T] --json`.
 """
 import argparse
@@ -19,6 +19,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def run(a, robot, fr, table):
     cmd = [a.gaitlab, "simulate", "--robot", robot, "--froude", str(fr), "--duration", str(a.duration), "--json"]
+    cmd += [x for s in a.set for x in ("--set", s)]
     if table:
         cmd += ["--table", table]
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -35,6 +36,8 @@ def main():
     ap.add_argument("--duration", type=float, default=10)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--json")
+    ap.add_argument("--set", action="append", default=[], metavar="GROUP.FIELD=VALUE",
+                    help="passed to every gaitlab simulate (repeatable), e.g. trot.speed_loop=true")
     a = ap.parse_args()
     jobs = []
     for robot in a.robots.split(","):

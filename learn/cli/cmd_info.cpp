@@ -206,10 +206,10 @@ void RegisterInfo(CLI::App& root) {
                   p.gains.kp_pitch);
       const TrotParams& t = d.trot;
       std::printf("  trot: stance above %.3g N, height %.3g N/m / %.3g N s/m, speed %.3g N s/m, yaw %.3g Nm/rad / "
-                  "%.3g Nm s/rad, ramp %.3g s, speed loop %.3g s (force <= %.3g x weight), wrench length %.3g m "
+                  "%.3g Nm s/rad, ramp %.3g s, speed loop %s (%.3g s, force <= %.3g x weight), wrench length %.3g m "
                   "(height and speed x mass/HyQ's in the controller)\n",
                   t.contact_force, t.kp_height, t.kd_height, t.kd_speed, t.kp_yaw, t.kd_yaw, t.speed_ramp,
-                  t.speed_loop_time, t.speed_loop_limit, t.wrench_length);
+                  t.speed_loop ? "on" : "off", t.speed_loop_time, t.speed_loop_limit, t.wrench_length);
       const PlantParams& pp = d.plant;
       std::printf("  ground: E* %.3g Pa, dissipation %.3g s/m, stick %.3g m, tangential time %.3g s; joint stops %.3g "
                   "Nm/rad, %.3g Nm s/rad\n", pp.contact.stiffness, pp.contact.dissipation, pp.contact.stick_length,

@@ -414,7 +414,7 @@ TEST(Trot, AThreeSecondTrotAtOneMetrePerSecondDoesNotFallMovesForwardAndStaysWit
   EXPECT_LE(max_tau, 150.0);
 }
 
-// The speed loop (TrotParams::speed_loop_time): an integral on the speed error leaves no steady
+// The speed loop (TrotParams::speed_loop): an integral on the speed error leaves no steady
 // shortfall, whatever the stride loses per step; without it the RCF default runs slow (the
 // proportional term alone needs a standing error to push).  Its force, replayed here from the
 // base velocity the plant reports at every tick (k ∫ (v_cmd − v) dt, clamped at the cap), is the
@@ -426,7 +426,8 @@ TEST(Trot, TheSpeedLoopLeavesNoSteadyShortfallAndItsForceIsTheCappedIntegral) {
   TrotRunOptions opt;
   opt.duration = 6.0;
   opt.settle_time = 3.0;
-  const TrotParams on;
+  TrotParams on;
+  on.speed_loop = true;
   ASSERT_GT(on.speed_loop_time, 0);
   const double dt = PlantParams{}.sim.control_period;
   const double k = model->TotalMass() / kHyqMass * on.kd_speed / on.speed_loop_time;  // N/m
@@ -446,7 +447,7 @@ TEST(Trot, TheSpeedLoopLeavesNoSteadyShortfallAndItsForceIsTheCappedIntegral) {
     t += dt;
   });
   TrotParams off = on;
-  off.speed_loop_time = 0;
+  off.speed_loop = false;
   const TrotSummary p = RunTrot(model, PlantParams{}, policy, off, opt);
   TrotParams zero_cap = on;
   zero_cap.speed_loop_limit = 0;

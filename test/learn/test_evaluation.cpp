@@ -43,7 +43,8 @@ std::vector<double> Terms(const TrotCost& c) {
 //  - the reference's own terms are 1 each and it scores their number, 6, whichever policy it
 //    is (A in one evaluation, B in the other);
 //  - swapping the reference inverts each ratio: (B/A on A) x (A/B on B) = 1 term by term (no
-//    term here starts below its floor, TrotCostFloors, which would cap the weight);
+//    term here starts below its floor, TrotCostFloors, which would cap the weight: the runs are
+//    without the speed loop, whose speed error would lie below the speed floor);
 //  - the control term 1/2 sum (g / g_rcf)^2 of B on A is 1.2^2 times the reference's, and
 //    that of A on B 1 / 1.2^2;
 //  - a total is the sum of the six terms when it does not fall; a 1%-gain policy falls and
@@ -52,11 +53,13 @@ TEST(Evaluation, TermsAreNormalisedOnTheFirstCandidatesRun) {
   const Legs legs(*Hyq());
   const TrotPolicy a = DefaultTrotPolicy(*Hyq(), legs, 0.8);
   const TrotPolicy b = ScaledGains(a, 1.2);
+  TrotParams no_loop;
+  no_loop.speed_loop = false;  // the default, said here because the premise above needs it
   const std::vector<EvaluationResult> on_a =
-      EvaluatePolicies(Hyq(), PlantParams{}, TrotParams{}, {0.8},
+      EvaluatePolicies(Hyq(), PlantParams{}, no_loop, {0.8},
                        {{{"rcf", a}, {"stiff", b}, {"same", a}, {"limp", ScaledGains(a, 0.01)}}}, Short());
   const std::vector<EvaluationResult> on_b =
-      EvaluatePolicies(Hyq(), PlantParams{}, TrotParams{}, {0.8}, {{{"rcf", b}, {"rcf default", a}}}, Short());
+      EvaluatePolicies(Hyq(), PlantParams{}, no_loop, {0.8}, {{{"rcf", b}, {"rcf default", a}}}, Short());
   ASSERT_EQ(on_a.size(), 4u);
   ASSERT_EQ(on_b.size(), 2u);
   for (const EvaluationResult* r : {&on_a[0], &on_a[1], &on_a[2], &on_b[0], &on_b[1]})

@@ -5,6 +5,7 @@
 #include "learn/fit_job.h"
 #include "learn/gait_table.h"
 #include "learn/speed_model.h"
+#include "learn/trot_cost.h"
 
 #include <algorithm>
 #include <cmath>
@@ -502,36 +503,39 @@ void WriteValidation(const std::string& dir, bool learned_fell, double learned_e
 
 TEST(SpeedModelInput, TheScreenDropsPoliciesWhoseValidationFellOrLostTheirSpeed) {
   TempDir dir("screen");
-  for (const auto& [name, v] : std::vector<std::pair<std::string, double>>{{"v0.5", 0.5}, {"v1", 1.0}, {"v1.5", 1.5}, {"v2", 2.0}})
+  for (const auto& [name, v] :
+       std::vector<std::pair<std::string, double>>{{"v0.5", 0.5}, {"v1", 1.0}, {"v1.5", 1.5}, {"v2", 2.0}, {"v2.5", 2.5}})
     WritePolicy(dir / (name + "/policy.json"), v, SyntheticPolicy(v));
   WritePolicy(dir / "loose.json", 0.75, SyntheticPolicy(0.75));  // no learning folder: nothing to judge by
   WriteValidation(dir / "v0.5", false, 0.01, 0.10);              // better than the initial policy: kept
   WriteValidation(dir / "v1", true, 0.01, 0.10);                 // fell: dropped
   WriteValidation(dir / "v1.5", false, 0.30, 0.20);              // slower than the initial policy: dropped
   WriteValidation(dir / "v2", false, 0.20, 0.20);                // as good as the initial policy: kept
+  // Worse than an initial policy that held its speed, but within the cost's speed floor: kept.
+  WriteValidation(dir / "v2.5", false, 0.99 * TrotCostFloors{}.speed, 0.001);
   std::vector<LearnedPolicy> set = LoadLearnedPolicies(dir.path.string());
-  ASSERT_EQ(set.size(), 5u);
+  ASSERT_EQ(set.size(), 6u);
   const std::vector<PolicyScreen> verdicts = ScreenAndCheck(&set, "here");
-  ASSERT_EQ(verdicts.size(), 5u);  // input order: by speed
+  ASSERT_EQ(verdicts.size(), 6u);  // input order: by speed
   std::vector<double> kept;
   for (const LearnedPolicy& p : set) kept.push_back(p.speed);
-  EXPECT_EQ(kept, (std::vector<double>{0.5, 0.75, 2.0}));
-  EXPECT_TRUE(verdicts[0].kept && verdicts[1].kept && verdicts[4].kept);
+  EXPECT_EQ(kept, (std::vector<double>{0.5, 0.75, 2.0, 2.5}));
+  EXPECT_TRUE(verdicts[0].kept && verdicts[1].kept && verdicts[4].kept && verdicts[5].kept);
   EXPECT_FALSE(verdicts[2].kept);
   EXPECT_NE(verdicts[2].reason.find("fell"), std::string::npos) << verdicts[2].reason;
   EXPECT_FALSE(verdicts[3].kept);
   EXPECT_NE(verdicts[3].reason.find("30.0%"), std::string::npos) << verdicts[3].reason;
   EXPECT_NE(verdicts[3].reason.find("20.0%"), std::string::npos) << verdicts[3].reason;
   const std::string report = ScreenReport(verdicts);
-  EXPECT_NE(report.find("3 of 5 policies fitted"), std::string::npos) << report;
+  EXPECT_NE(report.find("4 of 6 policies fitted"), std::string::npos) << report;
   EXPECT_NE(report.find(dir / "v1.5/policy.json"), std::string::npos) << report;
   // The fit job applies it unless speed_model.screen is off.
   FitJobOptions o;
   o.policies = dir.path.string();
   o.model_out = dir / "model.json";
-  EXPECT_EQ(RunFitJob(o).sources.size(), 3u);
+  EXPECT_EQ(RunFitJob(o).sources.size(), 4u);
   o.fit.screen = false;
-  EXPECT_EQ(RunFitJob(o).sources.size(), 5u);
+  EXPECT_EQ(RunFitJob(o).sources.size(), 6u);
   EXPECT_TRUE(RunFitJob(o).screened.empty());
 }
 
