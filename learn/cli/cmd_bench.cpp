@@ -25,7 +25,8 @@ Json ToJson(const BenchFigures& b) {
           {"rtf", b.rtf},                     {"steps_per_second", b.steps_per_second},
           {"evals_per_tick", b.evals_per_tick}, {"max_stance_slip", b.max_stance_slip},
           {"mean_stance_slip", b.mean_stance_slip}, {"stance_phases", b.stance_phases},
-          {"fell", b.fell},                   {"status", StepStatusName(b.status.status)}};
+          {"fell", b.fell},                   {"status", StepStatusName(b.status.status)},
+          {"message", b.status.message}};
 }
 
 double Median(std::vector<double> x) {

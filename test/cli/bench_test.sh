@@ -19,7 +19,7 @@ assert imp['step'] == 0.001 and imp['implicit_contact'] and not given['implicit_
 for conf in (given, imp):
     for case in ('stand', 'trot_pattern'):
         c = conf[case]
-        assert c['status'] == 'ok' and not c['fell'], (case, c)
+        assert c['status'] == 'ok' and not c['fell'] and c['message'] == '', (case, c)
         assert abs(c['sim_time'] - 0.3) < 1e-9 and c['wall_time'] > 0, (case, c)
         assert c['rtf'] > 0 and abs(c['rtf'] - c['sim_time'] / c['wall_time']) < 1e-9 * c['rtf'], (case, c)
         assert len(conf[case + '_rtf_runs']) == 3
