@@ -504,44 +504,71 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   im.rhs.resize(3 * m);
   SimTK::Mat33 D[Implicit::kMaxRows / 3];
   Vec3 KV[Implicit::kMaxRows / 3];
-  for (int k = 0; k < m; ++k) {
-    const int foot = im.active[k];
-    const ContactSample& c = im.samples[foot];
-    const SimTK::UnitVec3& n = c.normal_G;
-    SimTK::Mat33 tt;  // I - n n', the tangent plane's projector
-    for (int r = 0; r < 3; ++r)
-      for (int q = 0; q < 3; ++q) tt(r, q) = (r == q ? 1.0 : 0.0) - n[r] * n[q];
-    // The tangential force scales with F_n (k_t = F_n / stick_length, the cap mu F_n), so the
-    // normal damping acts on the whole force: dF/dv = -(c_n / F_n) F n' - c_t (I - n n').
-    D[k] = (c.normal_damping / c.normal_force) * c.force_G * ~SimTK::Vec3(n) + c.tangential_damping * tt;
-    // J udot with the reused J rows (the station moves little between refreshes).
-    const int sk = im.slot[foot];
-    for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = h * im.J.row(3 * sk + a).dot(udot);
-    // The stiffness too, at the end-of-step position x + h v+: the anchor spring is stretched by
-    // h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force grows with the penetration,
-    // dF_n/dd = 1.5 F_n / d, carrying the tangential force with it (dF = -(1.5 / d) F n' h v+).
-    // The Hertz slope is taken at no less than 2% of the radius: at the first touch d -> 0 and
-    // the tangent would overshoot. So dF = -KV - D dv with KV = K h v, D += h K.
-    const double kn = 1.5 / std::max(c.penetration, 0.02 * contact_->Sphere(foot).radius);
-    const SimTK::Mat33 K = kn * c.force_G * ~SimTK::Vec3(n) + c.tangential_stiffness * tt;
-    D[k] += h * K;
-    KV[k] = h * (K * c.velocity_G);
-  }
-  for (int k = 0; k < m; ++k) {
-    const int sk = im.slot[im.active[k]];
-    for (int l = 0; l < m; ++l) {
-      const int sl = im.slot[im.active[l]];
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) {
-          double w_d = 0;  // (W D)_{ab} of block (k, l)
-          for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
-          im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + h * w_d;
-        }
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= h * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
+  bool stick[Implicit::kMaxRows / 3] = {};
+  // Assembles (I + h W D) dv = rhs and solves it; `stick` marks cone feet linearised with the
+  // anchor's spring-damper (below).
+  auto solve = [&] {
+    for (int k = 0; k < m; ++k) {
+      const int foot = im.active[k];
+      const ContactSample& c = im.samples[foot];
+      const SimTK::UnitVec3& n = c.normal_G;
+      SimTK::Mat33 tt;  // I - n n', the tangent plane's projector
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) tt(r, q) = (r == q ? 1.0 : 0.0) - n[r] * n[q];
+      // The tangential force scales with F_n (k_t = F_n / stick_length, the cap mu F_n), so the
+      // normal damping acts on the whole force: dF/dv = -(c_n / F_n) F n' - c_t (I - n n').
+      double c_t = c.tangential_damping, k_t = c.tangential_stiffness;
+      if (stick[k]) {
+        k_t = c.normal_force / params_.contact.stick_length;
+        c_t = k_t * params_.contact.tangential_time;
+      }
+      D[k] = (c.normal_damping / c.normal_force) * c.force_G * ~SimTK::Vec3(n) + c_t * tt;
+      // J udot with the reused J rows (the station moves little between refreshes).
+      const int sk = im.slot[foot];
+      for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = h * im.J.row(3 * sk + a).dot(udot);
+      // The stiffness too, at the end-of-step position x + h v+: the anchor spring is stretched by
+      // h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force grows with the penetration,
+      // dF_n/dd = 1.5 F_n / d, carrying the tangential force with it (dF = -(1.5 / d) F n' h v+).
+      // The Hertz slope is taken at no less than 2% of the radius: at the first touch d -> 0 and
+      // the tangent would overshoot. So dF = -KV - D dv with KV = K h v, D += h K.
+      const double kn = 1.5 / std::max(c.penetration, 0.02 * contact_->Sphere(foot).radius);
+      const SimTK::Mat33 K = kn * c.force_G * ~SimTK::Vec3(n) + k_t * tt;
+      D[k] += h * K;
+      KV[k] = h * (K * c.velocity_G);
     }
+    for (int k = 0; k < m; ++k) {
+      const int sk = im.slot[im.active[k]];
+      for (int l = 0; l < m; ++l) {
+        const int sl = im.slot[im.active[l]];
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            double w_d = 0;  // (W D)_{ab} of block (k, l)
+            for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
+            im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + h * w_d;
+          }
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= h * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
+      }
+    }
+    im.dv = im.A.partialPivLu().solve(im.rhs);
+  };
+  solve();
+  // A foot on the friction cone has no tangential slope (the force is mu F_n whatever the slip),
+  // so a light foot whose slip the cone force stops within the step overshoots through zero
+  // slip (ANYmal B's shank at 1 ms: h mu F_n / m_foot = 0.65 m/s) and chatters, never slowing
+  // below the transition velocity at which its anchor sticks again. Where the solve reverses a
+  // cone foot's slip, that foot is solved again linearised with the anchor's spring-damper (its
+  // force uncapped), and the force law below puts the result back on the cone.
+  bool again = false;
+  for (int k = 0; k < m; ++k) {
+    const ContactSample& c = im.samples[im.active[k]];
+    if (!c.capped) continue;
+    const Vec3 dv(im.dv(3 * k), im.dv(3 * k + 1), im.dv(3 * k + 2));
+    const Vec3 v1 = c.velocity_G + dv;
+    const Vec3 slip1 = v1 - (~c.normal_G * v1) * c.normal_G;
+    if (~slip1 * c.slip_velocity_G < 0) stick[k] = again = true;
   }
-  im.dv = im.A.partialPivLu().solve(im.rhs);
+  if (again) solve();
   for (int k = 0; k < m; ++k) {
     const int foot = im.active[k];
     const ContactSample& c = im.samples[foot];

@@ -27,7 +27,11 @@
 // loop the 1 ms step is still rougher than rk3 (5 seeds at 1 m/s: max roll 0.069 ± 0.007 rad
 // against 0.038 ± 0.001, CoT spread ×4), with the damping alone implicit as much as with the
 // stiffness too; the implicit Hertz term is numerically dissipative (an undamped ball barely
-// bounces), and ANYmal B's trot pattern still diverges (README, open points).
+// bounces). A foot on the friction cone has no tangential slope in D (the force is mu F_n
+// whatever the slip); where the solve reverses such a foot's slip within the step (a light foot
+// whose cone force stops it: ANYmal B's shank, h mu F_n / m = 0.65 m/s at 1 ms, chattered at
+// ±0.7 m/s until its knee diverged at 0.261 s), it is solved again linearised with the anchor's
+// spring-damper and put back on the cone by the force law (README, open points).
 // A tick that holds a touch-down (a foot reaching the ground within it, or in its first
 // sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
 // resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal

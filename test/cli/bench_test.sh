@@ -41,6 +41,20 @@ check "bench at sim.step = 1 ms: 1 evaluation per tick" bash -c "'$G' bench --du
 import json,sys; d=json.load(sys.stdin); c = d['configurations']
 assert len(c) == 1 and c[0]['step'] == 0.001 and c[0]['stand']['evals_per_tick'] == 1, d\""
 
+# the implicit 1 ms step on the two lighter shipped robots: ANYmal B's trot pattern diverged at
+# 0.261 s (a 0.2 kg shank's foot chattering on the friction cone, 0.65 m/s per step) before cone
+# feet whose slip the solve reverses were solved again on the anchor's spring-damper (plant.cpp)
+for r in anymal_b solo12; do
+  check "bench --robot $r: every implicit 1 ms case runs its 2 s" bash -c "'$G' bench --robot $r --duration 2 --repeats 1 --json |
+    python3 -c \"
+import json,sys; d=json.load(sys.stdin); imp = d['configurations'][1]
+assert imp['implicit_contact'] and imp['step'] == 0.001, imp
+for case in ('stand', 'trot_pattern'):
+    c = imp[case]
+    assert c['status'] == 'ok' and c['message'] == '' and abs(c['sim_time'] - 2) < 1e-9, (case, c)
+assert imp['closed_loop']['status'] == 'ok' and not imp['closed_loop']['fell'], imp['closed_loop']\""
+done
+
 # the text form names the cases and the ratio
 check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'implicit_1ms / given' '$T/b.txt'"
 expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --repeats 1 --compare no_such_integrator

@@ -26,8 +26,8 @@ PlantParams Implicit1ms() {
 
 // HyQ's trot pattern (diagonal pairs lifted 8 cm at 2 Hz under joint PD, touch-downs at ~1 m/s
 // foot speed) diverges at an explicit 1 ms step and runs at the implicit one, with one dynamics
-// evaluation per tick except in touch-down ticks (two). (Not yet on ANYmal B, whose trot pattern
-// the implicit step still loses: plant.h, open points.)
+// evaluation per tick except in touch-down ticks (two). (ANYmal B's and Solo12's, which need their
+// derived plant settings, are checked by Cli.bench.)
 TEST(ImplicitContact, OneMillisecondTrotPatternIsStableOnHyqWhereExplicitIsNot) {
   PlantParams explicit_1ms;
   explicit_1ms.sim.step = 1e-3;
