@@ -79,6 +79,11 @@ void TrotController::Reset(const Plant& plant) {
   t_ = 0;
   ramp_ = -1;
   speed_integral_ = 0;
+  if (params_.speed_loop_time > 0) {
+    speed_loop_gain_ = mass_scale_ * params_.kd_speed / params_.speed_loop_time;
+    speed_integral_cap_ =
+        params_.speed_loop_limit * model_->TotalMass() * plant.Params().sim.gravity / speed_loop_gain_;
+  }
   wcpg_.SetParams(policy_.wcpg);
   wcpg_.Reset();
   PhaseEstimatorParams ep = est_params_;
@@ -178,11 +183,9 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const double v_cmd = policy_.wcpg.V * ramp;
   double f_loop = 0;
   if (params_.speed_loop && params_.speed_loop_time > 0) {
-    const double k = mass_scale_ * params_.kd_speed / params_.speed_loop_time;  // N/m
-    const double cap = params_.speed_loop_limit * model_->TotalMass() * plant.Params().sim.gravity / k;
     const double v_loop = (speed_command_ >= 0 ? speed_command_ : policy_.wcpg.V) * ramp;
-    speed_integral_ = std::clamp(speed_integral_ + dt * (v_loop - v_H[0]), -cap, cap);
-    f_loop = k * speed_integral_;
+    speed_integral_ = std::clamp(speed_integral_ + dt * (v_loop - v_H[0]), -speed_integral_cap_, speed_integral_cap_);
+    f_loop = speed_loop_gain_ * speed_integral_;
   }
   const Vec3 F_H(mass_scale_ * params_.kd_speed * (v_cmd - v_H[0]) + f_loop, mass_scale_ * params_.kd_speed * (0 - v_H[1]),
                  mass_scale_ * (params_.kp_height * (z0_ - (X_GB.p()[2] - m.ground_height)) -

@@ -147,6 +147,8 @@ class TrotController {
   std::array<Eigen::Vector3d, kNumLegs> origin_;
   double t_ = 0, yaw0_ = 0, z0_ = 0, ramp_ = -1;
   double speed_integral_ = 0;  // m, ∫ (v_loop − v) dt of the speed loop
+  // The speed loop's force per metre of integral (N/m) and the integral's bound (m), set by Reset.
+  double speed_loop_gain_ = 0, speed_integral_cap_ = 0;
   double speed_command_ = -1;  // m/s, SetSpeedCommand
   SimTK::Vector tau_;
   TrotDiagnostics diag_;
