@@ -359,7 +359,7 @@ TEST(Trot, ThePhaseEstimatorLocksWithinThreeStridesInTheClosedLoop) {
   lead /= std::max(1, n_lead);
   const double mean_signed = sum_signed / n;
   std::printf("  [phase] mean signed error %.4f rad, mean touch-down lead %.4f rad\n", mean_signed, lead);
-  EXPECT_LT(mean, 0.15);  // 2.4% of a stride
+  EXPECT_LT(mean, 0.1);
   EXPECT_NEAR(mean_signed, lead, 0.05);
   EXPECT_LT(rms - std::abs(mean_signed), 0.05);  // and steady about it
   EXPECT_NEAR(s.phase_error_rms, rms, 1e-9);
