@@ -578,16 +578,7 @@ TEST(TrotLearner, SmokeRunDecreasesTheCostAndResumeReproducesIt) {
   const LearnResult a = full.Run(full_dir, false, 2, false);
   ASSERT_EQ(a.curve.size(), 5u);
   EXPECT_LT(a.curve.back().cost.total, a.curve.front().cost.total);
-  // Normalised on itself: each of the six terms is 1, or raw / floor where the raw term lies below
-  // its floor (TrotCostFloors; the speed error would with trot.speed_loop).
-  {
-    const TrotCostTerms& r = a.curve.front().cost.raw;
-    const TrotCostFloors f;
-    auto unit = [](double raw, double floor) { return raw / std::max(raw, floor); };
-    const double expected = unit(r.speed, f.speed) + unit(r.energy, f.energy) + unit(r.joint_limits, f.joint_limits) +
-                            unit(r.torques, f.torques) + unit(r.pitch_roll, f.pitch_roll) + unit(r.control, f.control);
-    EXPECT_NEAR(a.curve.front().cost.total, expected, 1e-9);
-  }
+  EXPECT_NEAR(a.curve.front().cost.total, 6.0, 1e-9);  // normalised: six terms of 1 each
   // WCPG parameters are frozen after wcpg_updates = 2: snapshots at 2 and 4 agree on them.
   ASSERT_EQ(a.snapshots.count(2), 1u);
   ASSERT_EQ(a.snapshots.count(4), 1u);
