@@ -213,7 +213,20 @@ Eigen::Vector3d LegKinematics::FootAcceleration(const Eigen::Vector3d& q, const 
   return Jacobian(q) * qdd + JdotQdot(q, qd);
 }
 
+bool LegKinematics::WellConditioned(const Eigen::Matrix3d& J, Eigen::Matrix3d* J_inv) const {
+  // sigma_1 sigma_2 sigma_3 = |det J| and sigma_1, sigma_2 <= |J|_F, so sigma_3 >= |det J| / |J|_F^2:
+  // when that bound clears sigma0_ the damped pseudo-inverse of Solve(svd, .) is the plain
+  // inverse (every singular value is inverted), computed here from the cofactors at a tenth of
+  // the SVD's cost.
+  const double det = J.determinant(), f2 = J.squaredNorm();
+  if (!(std::abs(det) >= sigma0_ * f2)) return false;
+  *J_inv = J.inverse();
+  return true;
+}
+
 Eigen::Vector3d LegKinematics::Solve(const Eigen::Matrix3d& J, const Eigen::Vector3d& b) const {
+  Eigen::Matrix3d J_inv;
+  if (WellConditioned(J, &J_inv)) return J_inv * b;
   return Solve(Eigen::JacobiSVD<Eigen::Matrix3d>(J, Eigen::ComputeFullU | Eigen::ComputeFullV), b);
 }
 
@@ -302,10 +315,16 @@ Eigen::Vector3d LegKinematics::JointAccelerations(const Eigen::Vector3d& q, cons
 void LegKinematics::JointRatesAndAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& v_BF,
                                                const Eigen::Vector3d& a_BF, Eigen::Vector3d* qd,
                                                Eigen::Vector3d* qdd) const {
-  // One chain, one Jacobian, one SVD for both (the same arithmetic as the two calls).
+  // One chain, one Jacobian, one inverse (or SVD) for both (the same arithmetic as the two calls).
   const Chain c = Evaluate(q);
   Eigen::Matrix3d J;
   for (int i = 0; i < 3; ++i) J.col(i) = c.w[i].cross(c.p - c.o[i]);
+  Eigen::Matrix3d J_inv;
+  if (WellConditioned(J, &J_inv)) {
+    *qd = J_inv * v_BF;
+    *qdd = J_inv * (a_BF - JdotQdot(c, *qd));
+    return;
+  }
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
   *qd = Solve(svd, v_BF);
   *qdd = Solve(svd, a_BF - JdotQdot(c, *qd));

@@ -153,6 +153,8 @@ class LegKinematics {
     Eigen::Vector3d o[3], w[3], p;
   };
   Chain Evaluate(const Eigen::Vector3d& q) const;
+  // J^-1 into *J_inv when J's smallest singular value is provably >= sigma0_ (no SVD needed).
+  bool WellConditioned(const Eigen::Matrix3d& J, Eigen::Matrix3d* J_inv) const;
   Eigen::Vector3d Solve(const Eigen::Matrix3d& J, const Eigen::Vector3d& b) const;
   Eigen::Vector3d Solve(const Eigen::JacobiSVD<Eigen::Matrix3d>& svd, const Eigen::Vector3d& b) const;
   Eigen::Vector3d JdotQdot(const Chain& c, const Eigen::Vector3d& qd) const;

@@ -93,6 +93,9 @@ void TrotController::Reset(const Plant& plant) {
   diag_.q_des = meas_.q;
   diag_.qd_des = Vector(plant.NumJoints(), 0.0);
   diag_.tau_ff = Vector(plant.NumJoints(), 0.0);
+  stance_.assign(plant.NumFeet(), false);
+  udot_ = Vector(plant.NumMobilities(), 0.0);
+  kp_ = kd_ = Eigen::VectorXd::Zero(plant.NumJoints());
 }
 
 const Vector& TrotController::Compute(const Plant& plant) {
@@ -109,7 +112,9 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const Vector& q = m.q;
   const Vector& qd = m.qd;
   const std::array<bool, kNumLegs>& contact = m.contact;
-  std::vector<bool> stance(plant.NumFeet(), false);
+  const int nj = plant.NumJoints();
+  Require(tau_.size() == nj && udot_.size() == plant.NumMobilities(), "TrotController: Compute before Reset");
+  std::vector<bool>& stance = stance_;
   for (int i = 0; i < kNumLegs; ++i) stance[legs_.Foot(i)] = contact[i];
 
   // ---- WCPG, with the step length and speed ramped in ----
@@ -137,12 +142,20 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
       for (int c = 0; c < 3; ++c) R_target(r, c) = R[r][c];
   }
   // ---- IK per leg ----
-  Vector q_des = q, qd_des(plant.NumJoints(), 0.0);
-  Vector udot(plant.NumMobilities(), 0.0);
+  // Targets and gains go straight into the diagnostics' and scratch vectors (sized by Reset).
+  Vector& q_des = diag_.q_des;
+  Vector& qd_des = diag_.qd_des;
+  Vector& udot = udot_;
+  q_des = q;
+  qd_des = 0;
+  udot = 0;
   diag_.ik_unreachable = diag_.ik_clamped = 0;
   const bool use_est = gain_phase_ == GainPhase::kEstimator;
   JointGains jg;
-  Vector kp(plant.NumJoints(), 0.0), kd(plant.NumJoints(), 0.0);
+  Eigen::VectorXd& kp = kp_;
+  Eigen::VectorXd& kd = kd_;
+  kp.setZero();
+  kd.setZero();
   for (int i = 0; i < kNumLegs; ++i) {
     const FootCommand& cmd = wcpg_.foot(i);
     const LegKinematics& leg = legs_.leg(i);
@@ -193,18 +206,21 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   const SimTK::SpatialVec W_G(R_GH * M_H, R_GH * F_H);
 
   // ---- InvDyn with the trunk load and the stabilisation wrench on the stance feet ----
-  Vector tau_ff(plant.NumJoints(), 0.0);
+  Vector& tau_ff = diag_.tau_ff;
   if (params_.inverse_dynamics) {
     tau_ff = SolveStanceDynamics(plant, udot, stance, W_G, params_.wrench_length).joint_torques;
+  } else {
+    tau_ff = 0;
   }
-  for (int j = 0; j < plant.NumJoints(); ++j) tau_[j] = tau_ff[j] + kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]);
+  // Element access through SimTK's Vector operator[] is an out-of-line, index-checked call:
+  // the sum runs over the contiguous data.
+  const double *ff = &tau_ff[0], *qs = &q_des[0], *qds = &qd_des[0], *qm = &q[0], *qdm = &qd[0];
+  double* tau = &tau_[0];
+  for (int j = 0; j < nj; ++j) tau[j] = ff[j] + kp[j] * (qs[j] - qm[j]) + kd[j] * (qds[j] - qdm[j]);
 
   diag_.speed_loop_force = f_loop;
   diag_.phase_error = WrapPi(estimator_.LegPhase(0) - wcpg_.Phase(0));
   diag_.frequency = estimator_.frequency();
-  diag_.q_des = q_des;
-  diag_.qd_des = qd_des;
-  diag_.tau_ff = tau_ff;
   t_ += dt;
   return tau_;
 }

@@ -152,6 +152,11 @@ class TrotController {
   double speed_command_ = -1;  // m/s, SetSpeedCommand
   SimTK::Vector tau_;
   TrotDiagnostics diag_;
+  // Per-tick scratch, sized by Reset (no allocation in Compute): stance flags per plant foot,
+  // the legs' joint accelerations as mobility rates, and the scheduled joint gains.
+  std::vector<bool> stance_;
+  SimTK::Vector udot_;
+  Eigen::VectorXd kp_, kd_;
 };
 
 }  // namespace gaitlab

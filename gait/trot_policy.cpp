@@ -95,7 +95,7 @@ TrotPolicy DefaultTrotPolicy(const RobotModel& model, const Legs& legs, double s
   p.wcpg.H *= s.length;
   p.wcpg.f *= s.frequency;
   p.wcpg.L = p.wcpg.V * p.wcpg.d / p.wcpg.f;  // RCF rule, consistent with the scaled f
-  p.wcpg.substeps = 5;                         // enough at a 1 kHz tick
+  p.wcpg.substeps = 2;  // at a 1 kHz tick within 0.04 mm (1 m/s) of the converged path (test_wcpg)
   const double rate = RoundSignificant3(s.frequency), speed_scale = RoundSignificant3(1 / s.frequency);
   p.wcpg.alpha *= rate;
   p.wcpg.gamma *= rate;

@@ -22,6 +22,11 @@ inline void Require(bool condition, const std::string& message) {
   if (!condition) throw Error(message);
 }
 
+/// The same for a literal: no std::string is built (nor allocated) while the condition holds.
+inline void Require(bool condition, const char* message) {
+  if (!condition) throw Error(message);
+}
+
 /// Throws Error(make_message()) unless `condition` holds: the message is built only on failure.
 /// Use it where the check runs per link, per element or per tick, so that a valid input never
 /// pays for string building: `Require(ok, [&] { return "link '" + name + "' ..."; });`.

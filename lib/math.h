@@ -11,7 +11,12 @@ constexpr double kTwoPi = 2 * kPi;
 
 /// An angle or phase wrapped to [0, 2π) (rad).
 inline double WrapTwoPi(double a) {
-  a = std::fmod(a, kTwoPi);
+  // Within (-4 pi, 4 pi) one subtraction or addition of 2 pi is exact (Sterbenz) and equals
+  // std::fmod's exact remainder bit for bit; fmod only beyond (it costs ~10x more).
+  if (a >= 0 && a < kTwoPi) return a;
+  if (a >= kTwoPi && a < 2 * kTwoPi) a -= kTwoPi;
+  else if (a < -kTwoPi && a > -2 * kTwoPi) a += kTwoPi;
+  else if (!(a < 0 && a >= -kTwoPi)) a = std::fmod(a, kTwoPi);
   if (a < 0) a += kTwoPi;
   return a >= kTwoPi ? 0.0 : a;
 }

@@ -146,8 +146,8 @@ struct SimParams {
   double control_period = 1.0e-3;
   std::string integrator = "semi_explicit_euler";
   double accuracy = 1.0e-3;
-  double step = 0.5e-3;
-  bool implicit_contact = false;
+  double step = 1.0e-3;
+  bool implicit_contact = true;
   double inertia_refresh = 0.01;
   int touchdown_substeps = 2;
   double touchdown_time = 0.005;

@@ -309,13 +309,13 @@ void Plant::SetBaseVelocity(const SpatialVec& V_GB) {
 }
 
 void Plant::SetJointPositions(const Vector& q) {
-  Require(q.size() == NumJoints(), "SetJointPositions: expected " + std::to_string(NumJoints()) + " values");
+  Require(q.size() == NumJoints(), [&] { return "SetJointPositions: expected " + std::to_string(NumJoints()) + " values"; });
   StateChanged();
   for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneQ(state_, 0, q[j]);
 }
 
 void Plant::SetJointVelocities(const Vector& qd) {
-  Require(qd.size() == NumJoints(), "SetJointVelocities: expected " + std::to_string(NumJoints()) + " values");
+  Require(qd.size() == NumJoints(), [&] { return "SetJointVelocities: expected " + std::to_string(NumJoints()) + " values"; });
   StateChanged();
   for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneU(state_, 0, qd[j]);
 }
@@ -345,7 +345,7 @@ void Plant::SetBaseExternalForce(const Vec3& F_G) {
 }
 
 StepResult Plant::Step(const Vector& tau) {
-  Require(tau.size() == NumJoints(), "Step: expected " + std::to_string(NumJoints()) + " torques");
+  Require(tau.size() == NumJoints(), [&] { return "Step: expected " + std::to_string(NumJoints()) + " torques"; });
   for (int j = 0; j < NumJoints(); ++j) {
     if (!std::isfinite(tau[j]))
       return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
@@ -705,8 +705,7 @@ Matrix Plant::MassMatrix() const {
 }
 
 SimTK::Vector_<SpatialVec> Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
-  Require(foot_forces.empty() || int(foot_forces.size()) == NumFeet(),
-          "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")");
+  Require(foot_forces.empty() || int(foot_forces.size()) == NumFeet(), [&] { return "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")"; });
   // Simbody's gravity element keeps its body forces cached per configuration.
   system_.realize(State(), Stage::Position);
   SimTK::Vector_<SpatialVec> F = gravity_.getBodyForces(State());
@@ -725,8 +724,7 @@ void Plant::AddFootForces(const std::vector<Vec3>& foot_forces, SimTK::Vector_<S
 }
 
 Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) const {
-  Require(int(foot_forces.size()) == NumFeet(),
-          "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")");
+  Require(int(foot_forces.size()) == NumFeet(), [&] { return "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")"; });
   system_.realize(State(), Stage::Position);
   SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
   AddFootForces(foot_forces, &F);
@@ -738,7 +736,7 @@ Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) cons
 Vector Plant::BiasForces() const { return InverseDynamics(Vector(NumMobilities(), 0.0)); }
 
 Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_forces) const {
-  Require(udot.size() == NumMobilities(), "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries");
+  Require(udot.size() == NumMobilities(), [&] { return "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries"; });
   system_.realize(State(), Stage::Velocity);
   Vector tau;
   matter_.calcResidualForceIgnoringConstraints(State(), Vector(NumMobilities(), 0.0), GravityAndFootForces(foot_forces),
@@ -747,7 +745,7 @@ Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_
 }
 
 Vector Plant::ForwardDynamics(const Vector& tau, const std::vector<Vec3>& foot_forces) const {
-  Require(tau.size() == NumMobilities(), "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries");
+  Require(tau.size() == NumMobilities(), [&] { return "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries"; });
   system_.realize(State(), Stage::Dynamics);  // calcAcceleration needs the articulated inertias
   Vector udot;
   SimTK::Vector_<SpatialVec> A_GB;

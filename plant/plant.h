@@ -6,12 +6,15 @@
 // parallel with no shared mutable state. The RobotModel is shared (const).
 //
 // Choosing the integrator (sim.integrator): the default is gaitlab's own fixed-step
-// semi-explicit Euler at sim.step = 0.5 ms (two dynamics evaluations per 1 ms control tick),
-// every force explicit. At 1 ms the explicit contact damping of a light shank (~0.2 kg at its
-// foot) leaves the stable range at touch-down and the run diverges.
+// semi-explicit Euler at sim.step = 1 ms, one step per 1 ms control tick, with the foot contact
+// forces integrated linearly implicitly (sim.implicit_contact, the default). With every force
+// explicit (sim.implicit_contact = false, the default until the shipped tables were re-learned
+// on the implicit step) it needs 0.5 ms, two dynamics evaluations per tick: at 1 ms the explicit
+// contact damping of a light shank (~0.2 kg at its foot) leaves the stable range at touch-down
+// and the run diverges.
 //
-// sim.implicit_contact (with sim.step = 1 ms) integrates the foot contact forces linearly
-// implicitly, at about one evaluation per tick:
+// The implicit contact integrates the foot contact forces linearly implicitly, at about one
+// evaluation per tick:
 //
 //   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -K h v+ - D (v+ - v), clamped to the force law,
 //
@@ -23,15 +26,15 @@
 // and D' = D + h K: a contact mode then decays by 1 / (1 + h w d') per step whatever its size.
 // W, J and M^-1 J' come from Simbody's operators (multiplyByStationJacobianTranspose,
 // multiplyByMInv, 3 per foot in contact) and are reused for sim.inertia_refresh seconds, or
-// recomputed at once when a foot touches down. It is opt-in, not the default: in HyQ's closed
-// loop the 1 ms step is still rougher than rk3 (5 seeds at 1 m/s: max roll 0.069 ± 0.007 rad
-// against 0.038 ± 0.001, CoT spread ×4), with the damping alone implicit as much as with the
-// stiffness too; the implicit Hertz term is numerically dissipative (an undamped ball barely
-// bounces). A foot on the friction cone has no tangential slope in D (the force is mu F_n
-// whatever the slip); where the solve reverses such a foot's slip within the step (a light foot
-// whose cone force stops it: ANYmal B's shank, h mu F_n / m = 0.65 m/s at 1 ms, chattered at
-// ±0.7 m/s until its knee diverged at 0.261 s), it is solved again linearised with the anchor's
-// spring-damper and put back on the cone by the force law (README, open points).
+// recomputed at once when a foot touches down. Its price, measured before it became the
+// default: in HyQ's closed loop the 1 ms step is rougher than rk3 (5 seeds at 1 m/s: max roll
+// 0.069 ± 0.007 rad against 0.038 ± 0.001, CoT spread ×4), with the damping alone implicit as
+// much as with the stiffness too; the implicit Hertz term is numerically dissipative (an
+// undamped ball barely bounces). A foot on the friction cone has no tangential slope in D (the
+// force is mu F_n whatever the slip); where the solve reverses such a foot's slip within the
+// step (a light foot whose cone force stops it: ANYmal B's shank, h mu F_n / m = 0.65 m/s at
+// 1 ms, chattered at ±0.7 m/s until its knee diverged at 0.261 s), it is solved again
+// linearised with the anchor's spring-damper and put back on the cone by the force law.
 // A tick that holds a touch-down (a foot reaching the ground within it, or in its first
 // sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
 // resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal

@@ -1,6 +1,7 @@
 // gaitlab bench: real-time factors of the plant (standing, trot pattern) and of the closed-loop
-// trot (`simulate`'s loop), for the configuration given and for the implicit 1 ms contact
-// (plant.h), from one invocation so that their ratio is measured on the same machine state.
+// trot (`simulate`'s loop), for the configuration given (by default the implicit 1 ms contact,
+// plant.h) and for the explicit 0.5 ms contact that was the default before it, from one
+// invocation so that their ratio is measured on the same machine state.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -51,12 +52,12 @@ void RegisterBench(CLI::App& root) {
     double duration = 5.0;
     double speed = -1;
     int repeats = 5;
-    bool no_implicit = false;
+    bool given_only = false;
     std::vector<std::string> integrators;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand(
-      "bench", "speed: plant standing and trot pattern, closed-loop trot; the given and the implicit 1 ms contact");
+      "bench", "speed: plant standing and trot pattern, closed-loop trot; the given configuration and the explicit 0.5 ms one");
   args->AddTo(cmd, false);
   cmd->add_option("--duration", args->duration, "simulated seconds per case")->capture_default_str()->check(CLI::Range(0.1, 1e4));
   cmd->add_option("--speed", args->speed,
@@ -64,7 +65,8 @@ void RegisterBench(CLI::App& root) {
       ->check(CLI::Range(0.0, 3.0));
   cmd->add_option("--repeats", args->repeats, "runs of every case (interleaved); medians are printed")
       ->capture_default_str()->check(CLI::Range(1, 100));
-  cmd->add_flag("--no-implicit", args->no_implicit, "only the given configuration (no implicit 1 ms row)");
+  cmd->add_flag("--given-only", args->given_only,
+                "only the given configuration (no explicit_0.5ms row: the previous default, explicit contact at 0.5 ms)");
   cmd->add_option("--compare", args->integrators,
                   "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") +
                       "), and/or 'mujoco': the same URDF in MuJoCo under the same trot pattern at 1 ms")
@@ -96,15 +98,20 @@ void RegisterBench(CLI::App& root) {
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
     }
+    // The previous default: explicit contact at 0.5 ms, the step halved from there until the
+    // robot's stability criterion holds (DeriveDefaults), under the same --config/--set. The
+    // --compare integrators run on it too (a fixed-step one at the implicit 1 ms would diverge).
+    PlantParams old;
+    old.sim.implicit_contact = false;
+    old.sim.step = 0.5e-3;
+    const PlantParams old_derived = DeriveDefaults(*model, legs, old).plant;
+    PlantParams explicit_params = args->LoadParams(nullptr, old_derived);
+    explicit_params.sim.integrator = "semi_explicit_euler";
+    explicit_params.sim.implicit_contact = false;
+    explicit_params.sim.step = old_derived.sim.step;
     std::vector<Case> cases;
     cases.push_back({"given", base, {}, {}, {}, {}, {}, {}});
-    if (!args->no_implicit) {
-      PlantParams p = base;
-      p.sim.integrator = "semi_explicit_euler";
-      p.sim.implicit_contact = true;
-      p.sim.step = p.sim.control_period;
-      cases.push_back({"implicit_1ms", p, {}, {}, {}, {}, {}, {}});
-    }
+    if (!args->given_only) cases.push_back({"explicit_0.5ms", explicit_params, {}, {}, {}, {}, {}, {}});
     const TrotPolicy policy = DefaultTrotPolicy(*model, legs, speed);
     TrotRunOptions opt;
     opt.duration = args->duration;
@@ -148,7 +155,7 @@ void RegisterBench(CLI::App& root) {
                           {"max_pitch", s.max_pitch}, {"fell", s.fell}, {"status", StepStatusName(s.status)}};
       rows.push_back(j);
       if (!args->json)
-        std::printf("%-13s %-20s step %.2g ms  stand_rtf %6.2f  trot_pattern_rtf %6.2f  closed_loop_rtf %6.2f  "
+        std::printf("%-14s %-20s step %.2g ms  stand_rtf %6.2f  trot_pattern_rtf %6.2f  closed_loop_rtf %6.2f  "
                     "evals/tick %4.2f  slip max %.2f mean %.2f mm  trot %.2f m/s: err %.1f%% CoT %.3f roll %.3f%s\n",
                     c.name.c_str(), c.params.sim.integrator.c_str(), 1e3 * c.params.sim.step, Median(c.stand),
                     Median(c.pattern), Median(c.loop), b.evals_per_tick, 1e3 * b.max_stance_slip,
@@ -158,18 +165,18 @@ void RegisterBench(CLI::App& root) {
     out["configurations"] = rows;
     if (cases.size() == 2) {
       Json ratio;
-      ratio["stand"] = Median(cases[1].stand) / Median(cases[0].stand);
-      ratio["trot_pattern"] = Median(cases[1].pattern) / Median(cases[0].pattern);
-      ratio["closed_loop"] = Median(cases[1].loop) / Median(cases[0].loop);
-      out["implicit_over_given"] = ratio;
+      ratio["stand"] = Median(cases[0].stand) / Median(cases[1].stand);
+      ratio["trot_pattern"] = Median(cases[0].pattern) / Median(cases[1].pattern);
+      ratio["closed_loop"] = Median(cases[0].loop) / Median(cases[1].loop);
+      out["given_over_explicit"] = ratio;
       if (!args->json)
-        std::printf("implicit_1ms / given (medians of %d): stand %.2fx, trot pattern %.2fx, closed loop %.2fx\n",
+        std::printf("given / explicit_0.5ms (medians of %d): stand %.2fx, trot pattern %.2fx, closed loop %.2fx\n",
                     args->repeats, ratio["stand"].get<double>(), ratio["trot_pattern"].get<double>(),
                     ratio["closed_loop"].get<double>());
     }
     Json alts = Json::array();
     for (const std::string& name : integrators) {
-      PlantParams p = base;
+      PlantParams p = explicit_params;
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
       const BenchFigures stand = BenchStand(model, p, args->duration);

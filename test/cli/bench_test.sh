@@ -1,22 +1,23 @@
 #!/usr/bin/env bash
 # gaitlab bench: a short run prints sane figures for both configurations: the simulated time
 # asked for, a positive real-time factor consistent with sim_time / wall_time, steps/s =
-# sim_time / step / wall_time, 2 right-hand-side evaluations per tick for the default
-# (semi-explicit Euler at 0.5 ms under a 1 ms control tick), and for the implicit 1 ms contact
-# one per tick standing and between 1 and 2 in the trot pattern (touch-down ticks split in two);
-# the medians are the medians of the runs, and the ratio is theirs.
+# sim_time / step / wall_time, for the default (the implicit 1 ms contact) one right-hand-side
+# evaluation per tick standing and between 1 and 2 in the trot pattern (touch-down ticks split
+# in two), 2 per tick for the previous default (explicit, semi-explicit Euler at 0.5 ms under a
+# 1 ms control tick); the medians are the medians of the runs, and the ratio is theirs.
 # usage: bench_test.sh GAITLAB_BINARY SOURCE_DIR
 G=$1 SRC=$2
 source "$(dirname "$0")/lib.sh"
 
 if "$G" bench --duration 0.3 --repeats 3 --json >"$T/bench.json" &&
-   json_has "$T/bench.json" robot build_type contact configurations implicit_over_given repeats &&
+   json_has "$T/bench.json" robot build_type contact configurations given_over_explicit repeats &&
    python3 -c "
 import json, statistics; d = json.load(open('$T/bench.json'))
-given, imp = d['configurations']
-assert d['robot'] == 'hyq' and given['integrator'] == 'semi_explicit_euler' and given['step'] == 0.0005, given
-assert imp['step'] == 0.001 and imp['implicit_contact'] and not given['implicit_contact'], imp
-for conf in (given, imp):
+imp, old = d['configurations']
+assert d['robot'] == 'hyq' and old['integrator'] == 'semi_explicit_euler' and old['step'] == 0.0005, old
+assert imp['name'] == 'given' and old['name'] == 'explicit_0.5ms', d
+assert imp['step'] == 0.001 and imp['implicit_contact'] and not old['implicit_contact'], imp
+for conf in (imp, old):
     for case in ('stand', 'trot_pattern'):
         c = conf[case]
         assert c['status'] == 'ok' and not c['fell'] and c['message'] == '', (case, c)
@@ -26,17 +27,17 @@ for conf in (given, imp):
         assert conf[case + '_rtf'] == statistics.median(conf[case + '_rtf_runs']), conf
     assert conf['closed_loop_rtf'] == statistics.median(conf['closed_loop_rtf_runs']) > 0, conf
     assert conf['closed_loop']['status'] == 'ok' and not conf['closed_loop']['fell'], conf
-s = given['stand']
-assert abs(s['steps_per_second'] - s['sim_time'] / given['step'] / s['wall_time']) < 1e-6 * s['steps_per_second'], s
-assert given['stand']['evals_per_tick'] == 2 and given['trot_pattern']['evals_per_tick'] == 2, given
+s = old['stand']
+assert abs(s['steps_per_second'] - s['sim_time'] / old['step'] / s['wall_time']) < 1e-6 * s['steps_per_second'], s
+assert old['stand']['evals_per_tick'] == 2 and old['trot_pattern']['evals_per_tick'] == 2, old
 assert 1 <= imp['stand']['evals_per_tick'] < 1.2, imp['stand']
 assert 1 <= imp['trot_pattern']['evals_per_tick'] < 2, imp['trot_pattern']
-r = d['implicit_over_given']
-assert abs(r['closed_loop'] - imp['closed_loop_rtf'] / given['closed_loop_rtf']) < 1e-12, r"; then
+r = d['given_over_explicit']
+assert abs(r['closed_loop'] - imp['closed_loop_rtf'] / old['closed_loop_rtf']) < 1e-12, r"; then
   ok "bench --json"; else bad "bench --json"; fi
 
 # the given configuration alone at a 1 ms explicit step: one step and one evaluation per tick
-check "bench at sim.step = 1 ms: 1 evaluation per tick" bash -c "'$G' bench --duration 0.2 --repeats 1 --no-implicit --set sim.step=0.001 --json |
+check "bench at sim.step = 1 ms: 1 evaluation per tick" bash -c "'$G' bench --duration 0.2 --repeats 1 --given-only --set sim.implicit_contact=false --set sim.step=0.001 --json |
   python3 -c \"
 import json,sys; d=json.load(sys.stdin); c = d['configurations']
 assert len(c) == 1 and c[0]['step'] == 0.001 and c[0]['stand']['evals_per_tick'] == 1, d\""
@@ -47,7 +48,7 @@ assert len(c) == 1 and c[0]['step'] == 0.001 and c[0]['stand']['evals_per_tick']
 for r in anymal_b solo12; do
   check "bench --robot $r: every implicit 1 ms case runs its 2 s" bash -c "'$G' bench --robot $r --duration 2 --repeats 1 --json |
     python3 -c \"
-import json,sys; d=json.load(sys.stdin); imp = d['configurations'][1]
+import json,sys; d=json.load(sys.stdin); imp = d['configurations'][0]
 assert imp['implicit_contact'] and imp['step'] == 0.001, imp
 for case in ('stand', 'trot_pattern'):
     c = imp[case]
@@ -56,7 +57,7 @@ assert imp['closed_loop']['status'] == 'ok' and not imp['closed_loop']['fell'], 
 done
 
 # the text form names the cases and the ratio
-check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'implicit_1ms / given' '$T/b.txt'"
+check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'given / explicit_0.5ms' '$T/b.txt'"
 expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --repeats 1 --compare no_such_integrator
 
 # --compare mujoco: with MuJoCo built in, its row (the trot pattern at 1 ms, standing at

@@ -124,6 +124,9 @@ TEST(TrotRun, SettleLastsItsTimeAtAnyControlPeriod) {
   for (double period : {1e-3, 2e-3}) {
     PlantParams p;
     p.sim.control_period = period;
+    // Fixed steps per tick (the default implicit step splits touch-down ticks in two).
+    p.sim.implicit_contact = false;
+    p.sim.step = 0.5e-3;
     Plant plant(Hyq(), p);
     TrotController ctrl(Hyq(), HyqPolicy(0.5));
     const long steps0 = plant.NumSteps();

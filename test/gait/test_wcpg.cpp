@@ -2,8 +2,10 @@
 // output derivatives against finite differences, touch-down adaptation, parameter checking.
 #include "gait/wcpg.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <string>
@@ -369,6 +371,31 @@ TEST(Wcpg, VelocityAndAccelerationAreTheDerivativesOfThePath) {
     }
   EXPECT_LT(worst_v, 2e-3) << "m/s";
   EXPECT_LT(worst_a, 0.01 * amax) << "m/s^2, peak " << amax;
+}
+
+// ------------------------------------------------------------------ sub-steps
+
+// The trot controller's default (gait/trot_policy.cpp) integrates the filter in 2 trapezoidal
+// sub-steps per 1 ms tick. Against a converged 1000-sub-step solution of the same network over
+// 5 s, the foot targets at HyQ's RCF trot stay within 0.1 mm at 1 m/s and 0.25 mm at 2 m/s
+// (measured 0.04 and 0.18 mm; the contact's standing penetration is ~2 mm): the sub-step count
+// is not what shapes the gait.
+TEST(Wcpg, TwoSubstepsPerTickFollowTheConvergedPath) {
+  for (double speed : {1.0, 2.0}) {
+    WcpgParams p = RcfTrotParams(speed);
+    p.substeps = 1000;
+    Wcpg fine(p);
+    p.substeps = 2;
+    Wcpg coarse(p);
+    const auto a = Simulate(&fine, 5.0, 0.0), b = Simulate(&coarse, 5.0, 0.0);
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0;
+    for (size_t k = 0; k < a.size(); ++k)
+      for (int leg = 0; leg < kNumLegs; ++leg)
+        worst = std::max(worst, (a[k].foot[leg].p_OF_H - b[k].foot[leg].p_OF_H).norm());
+    EXPECT_LT(worst, speed < 1.5 ? 1e-4 : 2.5e-4) << speed << " m/s";
+    std::printf("%.1f m/s: 2 sub-steps vs 1000: worst foot-target difference %.2g m\n", speed, worst);
+  }
 }
 
 // ------------------------------------------------------------------ touch-down adaptation

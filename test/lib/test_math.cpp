@@ -38,5 +38,26 @@ TEST(Math, WrapsStayInRange) {
   }
 }
 
+TEST(Math, WrapTwoPiIsTheExactRemainder) {
+  // The fast path (one exact subtraction or addition of 2 pi within (-4 pi, 4 pi)) against the
+  // exact remainder std::fmod computes, shifted into [0, 2 pi) the same way.
+  auto reference = [](double a) {
+    a = std::fmod(a, kTwoPi);
+    if (a < 0) a += kTwoPi;
+    return a >= kTwoPi ? 0.0 : a;
+  };
+  const double edges[] = {-2 * kTwoPi, -kTwoPi, -kPi, -1e-300, 0.0, kTwoPi, 2 * kTwoPi,
+                          std::nextafter(kTwoPi, 0.0), std::nextafter(2 * kTwoPi, 0.0),
+                          std::nextafter(-kTwoPi, 0.0), std::nextafter(-2 * kTwoPi, 0.0)};
+  for (double a : edges) EXPECT_EQ(WrapTwoPi(a), reference(a)) << a;
+  unsigned x = 12345;
+  for (int i = 0; i < 100000; ++i) {
+    x = x * 1664525u + 1013904223u;
+    const double a = (double(x) / 4294967296.0 - 0.5) * 6 * kTwoPi;  // (-3, 3) turns
+    ASSERT_EQ(WrapTwoPi(a), reference(a)) << a;
+  }
+  EXPECT_TRUE(std::isnan(WrapTwoPi(NAN)));
+}
+
 }  // namespace
 }  // namespace gaitlab

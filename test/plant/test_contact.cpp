@@ -450,12 +450,12 @@ TEST(ContactFreeFall, HyqCentreOfMassFollowsTheParabolaWithNoFootForce) {
 
 // An absurd ground (E* = 1e12 Pa, a million times too stiff for a 0.5 ms explicit step) makes
 // the integration blow up; the plant says so in its step result instead of throwing or
-// crashing. (The explicit default: sim.implicit_contact keeps even this bounded.)
+// crashing. (On the explicit step: the default implicit contact keeps even this bounded.)
 TEST(ContactDivergence, AbsurdlyStiffGroundGivesANonOkStatusNotACrash) {
   PlantParams p;
   p.contact.stiffness = 1e12;
-  ASSERT_DOUBLE_EQ(p.sim.step, 0.5e-3);
-  ASSERT_FALSE(p.sim.implicit_contact);
+  p.sim.implicit_contact = false;
+  p.sim.step = 0.5e-3;
   {
     Plant plant(test_util::Hyq(), p);
     const JointHold hold = StandOnGround(plant, 0.0);

@@ -1,8 +1,8 @@
 // The linearly implicit contact (sim.implicit_contact, plant.h) at a 1 ms step: stable through
 // HyQ's touch-downs where the explicit 1 ms step is not, the trot pattern's stance slip near
 // the error-controlled rk3 reference, one dynamics evaluation per tick but for touch-downs.
-// (The closed-form contact checks of test_contact.cpp also run under it: ctest's
-// "Implicit1ms." tests.)
+// (It is the default; the closed-form contact checks of test_contact.cpp also run under the
+// explicit 0.5 ms step: ctest's "Explicit05ms." tests.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,6 +30,7 @@ PlantParams Implicit1ms() {
 // derived plant settings, are checked by Cli.bench.)
 TEST(ImplicitContact, OneMillisecondTrotPatternIsStableOnHyqWhereExplicitIsNot) {
   PlantParams explicit_1ms;
+  explicit_1ms.sim.implicit_contact = false;
   explicit_1ms.sim.step = 1e-3;
   const BenchFigures e = BenchTrotPattern(test_util::Hyq(), explicit_1ms, 5.0);
   std::printf("[measured] hyq explicit 1 ms: %s %s\n", StepStatusName(e.status.status), e.status.message.c_str());

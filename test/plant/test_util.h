@@ -23,14 +23,15 @@ namespace test_util {
 constexpr double kGravity = 9.81;  // m/s^2, the SimParams default (issue 2 §3)
 
 // Numbers in generated URDFs: 17 significant digits, so the model reads back the exact double.
-// The plant parameters the contact tests run with: the defaults, or, when ctest sets
-// GAITLAB_TEST_IMPLICIT_CONTACT (the "Implicit1ms." copies of test_contact), the implicit
-// contact at a 1 ms step, so that the same closed-form checks hold for both integrations.
+// The plant parameters the contact tests run with: the defaults (the implicit contact at a
+// 1 ms step), or, when ctest sets GAITLAB_TEST_EXPLICIT_CONTACT (the "Explicit05ms." copies of
+// test_contact), every force explicit at 0.5 ms, so that the same closed-form checks hold for
+// both integrations.
 inline PlantParams PlantParamsUnderTest() {
   PlantParams p;
-  if (std::getenv("GAITLAB_TEST_IMPLICIT_CONTACT")) {
-    p.sim.implicit_contact = true;
-    p.sim.step = 1e-3;
+  if (std::getenv("GAITLAB_TEST_EXPLICIT_CONTACT")) {
+    p.sim.implicit_contact = false;
+    p.sim.step = 0.5e-3;
   }
   return p;
 }
