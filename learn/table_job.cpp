@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <cstdio>
 
@@ -32,15 +33,41 @@ std::string SpeedHead(size_t i, size_t n, double v, int seed, bool replicated) {
 }
 
 // Learns (or resumes) one speed into `dir`; the record and the learned policy from memory.
+// `lower`: the policy learned at the next lower speed with the same seed (null for the first):
+// where the RCF default fails at `v` the run starts from it instead (WarmStartPolicy).
 TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const PlantParams& plant,
                             const TrotParams& trot, const TableJobOptions& o, double v, int seed,
-                            const std::string& dir, bool resume, LearnedPolicy* learned) {
+                            const std::string& dir, bool resume, const LearnedPolicy* lower,
+                            const std::function<void(const std::string&)>& log, LearnedPolicy* learned) {
   LearnOptions lo = o.learn;
   lo.speed = v;
   lo.seed = seed;
   const Legs legs(*model);
+  TrotPolicy initial = DefaultTrotPolicy(*model, legs, v);
+  std::string start = "rcf default";
+  const std::string warm_path = dir + "/initial_policy.json";
+  if (FileExists(warm_path)) {
+    // A warm start decided by an earlier session of this table: the same policy again.
+    initial.FromJsonValue(ReadJsonFile(warm_path), warm_path);
+    start = warm_path;
+  } else if (lower) {
+    // The learner's own first check, made here first: the noiseless rollout of the initial policy
+    // (TrotLearner::RunUpdate's job 0). Deterministic, so a resumed table decides the same.
+    const TrotLearner probe(model, plant, trot, initial, lo);
+    TrotSummary s0;
+    const TrotCost c0 = probe.Rollout(probe.space().ToVector(initial), 0, TrotCostWeights{}, nullptr, &s0);
+    if (c0.raw.fell) {
+      initial = WarmStartPolicy(lower->policy, lower->speed, v);
+      start = warm_path;
+      MakeDirectories(dir);
+      initial.Save(warm_path);
+      log("the RCF default fails at " + FormatNumber(v, 3) + " m/s (" +
+          (s0.fell ? "fell at " + FormatNumber(s0.fall_time, 3) + " s" : std::string(StepStatusName(s0.status))) +
+          "): starting from " + lower->source + " with V and L scaled to it");
+    }
+  }
   // The one call of the learner (constructor, Run, outputs).
-  const TrotLearner learner(model, plant, trot, DefaultTrotPolicy(*model, legs, v), lo);
+  const TrotLearner learner(model, plant, trot, initial, lo);
   const LearnResult r = learner.Run(dir, resume, o.threads, o.progress);
   const auto pngs = WriteLearnOutputs(dir, r, learner.space(), lo, model->name);
   WriteReport(dir + "/report.html", learner, r.policy,
@@ -56,6 +83,7 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
   rec.final_cost = r.curve.back().cost.total;
   rec.cost_reduction = 1 - rec.final_cost / rec.initial_cost;
   if (lo.validate > 0) rec.validation = ValidationJson(r, lo);
+  rec.start = start;
   learned->speed = v;
   learned->source = dir + "/policy.json";
   learned->policy = r.policy;
@@ -76,6 +104,7 @@ TableSpeedRecord KeepSpeed(double v, int seed, const std::string& dir, LearnedPo
   rec.initial_cost = JsonNumber(JsonField(lj, "initial_cost", path), "total", path + ".initial_cost");
   rec.final_cost = JsonNumber(JsonField(lj, "final_cost", path), "total", path + ".final_cost");
   if (lj.contains("validation")) rec.validation = lj.at("validation");
+  if (FileExists(dir + "/initial_policy.json")) rec.start = dir + "/initial_policy.json";
   const std::string policy = dir + "/policy.json";
   const Json pj = ReadJsonFile(policy);
   learned->speed = v;
@@ -115,6 +144,16 @@ void WriteTableReport(std::shared_ptr<const RobotModel> model, const PlantParams
 
 }  // namespace
 
+TrotPolicy WarmStartPolicy(const TrotPolicy& learned, double from_speed, double speed) {
+  Require(from_speed > 0 && speed >= 0 && std::isfinite(speed) && std::isfinite(from_speed),
+          "WarmStartPolicy: speeds must be finite, from_speed > 0");
+  TrotPolicy p = learned;
+  const double ratio = speed / from_speed;
+  p.wcpg.V *= ratio;
+  p.wcpg.L *= ratio;
+  return p;
+}
+
 bool TableJobOptions::IsValid(std::string* why) const {
   if (speeds.size() < 2) return Fail(why, "speeds: the speed model needs at least 2 speeds");
   if (speeds.size() > static_cast<size_t>(kMaxSpeeds)) {
@@ -147,6 +186,7 @@ Json TableJobSummary::ToJson() const {
                {"initial_cost", r.initial_cost},
                {"final_cost", r.final_cost}};
     if (!r.validation.is_null()) entry["validation"] = r.validation;
+    entry["start"] = r.start;
     log.push_back(entry);
   }
   return Json{{"robot", robot},
@@ -198,7 +238,8 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
       }
       log(head + "learning" + eta);
       const auto s0 = Clock::now();
-      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, seed, dir, started, &policies[i]));
+      const LearnedPolicy* lower = i >= static_cast<size_t>(o.replicates) ? &policies[i - o.replicates] : nullptr;
+      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, seed, dir, started, lower, log, &policies[i]));
       learned_time += SecondsSince(s0);
       ++learned_now;
     }

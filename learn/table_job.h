@@ -6,6 +6,11 @@
 //   policies/speed_V.VV_seedS/  with replicates > 1: the further runs at that speed, seeds
 //                          learn.seed + 1, ...; the speed model takes their scatter as the
 //                          learning noise (learn/speed_model.h)
+//   policies/.../initial_policy.json  only where the speed's RCF default fails (falls in its
+//                          noiseless first rollout, which the learner refuses to start from): the
+//                          policy learned at the next lower speed (same seed), its V and L scaled
+//                          by the speed ratio (WarmStartPolicy), which that speed learned from
+//                          instead (`gaitlab learn --params initial_policy.json` repeats it)
 //   model.json             the speed model (learn/speed_model.h) over the policies its screen keeps
 //   gait_table.json, .csv  the model on its grid (learn/gait_table.h)
 //   plots/                 the gait table's data files and PNGs (PlotGaitTable)
@@ -53,7 +58,14 @@ struct TableSpeedRecord {
   double wall_time = 0;       ///< s of learning, all sessions
   double initial_cost = 0, final_cost = 0, cost_reduction = 0;  ///< noiseless totals, 1 - final / initial
   Json validation;            ///< learn.json's "validation" (null when learn.validate = 0)
+  /// Where the learning started: "rcf default", or the path of the warm start's
+  /// initial_policy.json (file comment).
+  std::string start = "rcf default";
 };
+
+/// `learned`, learned at `from_speed` m/s, carried to `speed`: the WCPG's V and L scaled by
+/// speed / from_speed (the same stride frequency, duty factor, step height and gains).
+TrotPolicy WarmStartPolicy(const TrotPolicy& learned, double from_speed, double speed);
 
 /// What the table job did.
 struct TableJobSummary {

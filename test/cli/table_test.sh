@@ -23,6 +23,28 @@ c=d['checks'][0]; assert c['speed']==0.75 and not c['extrapolated'] and 'general
 expect_error "table over earlier work" "holds earlier work" "$G" table --speeds 0.5:1.0:0.5 --quiet --out "$TT"
 if "$G" table --speeds 0.5:1.0:0.5 --quiet --resume --json --out "$TT" "${TSET[@]}" >/dev/null; then
   ok "table --resume keeps finished speeds"; else bad "table --resume keeps finished speeds"; fi
+# A speed whose RCF default fails (falls in the learner's noiseless first rollout, the one it
+# refuses to start from) is learned from the next lower speed's policy, V and L scaled to it.
+# ANYmal B's default falls at 1.6 m/s (checked here independently with simulate over the
+# learner's 6 s episode); the table learns it from 1.4 m/s's policy instead of stopping.
+TW="$T/warm"
+WSET=(--set learn.updates=1 --set learn.rollouts=2 --set learn.validate=0)
+if "$G" simulate --robot anymal_b --speed 1.6 --duration 6 --json > "$T/rcf16.json" &&
+   "$G" table --robot anymal_b --speeds 1.4,1.6 --quiet --json --out "$TW" "${WSET[@]}" > "$T/warm.json" &&
+   python3 -c "
+import json
+rcf = json.load(open('$T/rcf16.json')); t = json.load(open('$TW/table.json'))
+lo, hi = t['speeds']
+assert lo['start'] == 'rcf default', lo
+if rcf['fell']:
+    assert hi['start'].endswith('speed_1.60/initial_policy.json'), hi
+    w = json.load(open(hi['start']))['wcpg']; p = json.load(open('$TW/policies/speed_1.40/policy.json'))['wcpg']
+    for k in ('V', 'L'): assert abs(w[k] - p[k] * 1.6 / 1.4) < 1e-12 * abs(p[k]), (k, w[k], p[k])
+    for k in ('H', 'd', 'f'): assert w[k] == p[k], k
+else:
+    assert hi['start'] == 'rcf default', hi"; then
+  ok "table: a speed whose RCF default falls starts from the lower speed's policy"
+else bad "table: a speed whose RCF default falls starts from the lower speed's policy"; fi
 expect_error "bad speed list" "LAST must be" "$G" table --speeds 1.0:0.5:0.25 --out "$T/t2"
 expect_error "table: speed list naming the bad element" "\-\-speeds: 'abc' is not a number" "$G" table --speeds 0.5,abc --out "$T/t3"
 finish

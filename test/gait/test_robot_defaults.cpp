@@ -184,8 +184,9 @@ TEST(RobotDefaults, AScaledHyqTrotsLikeHyqWhenTimeIsScaledToo) {
 
 TEST(RobotDefaults, ASmallRobotGetsAStepItStandsOn) {
   // HyQ at s = 0.2 (0.68 kg, hip 12 cm): the apparent foot mass falls as s³ but the contact's
-  // stiffness only as s², so the step must shrink below the default 0.5 ms; at the derived
-  // step the robot stands (the plant's rest scenario, held pose) without diverging.
+  // stiffness only as s² (and its knee stops' likewise), so the step must shrink below the
+  // default; at the derived step the robot stands (the plant's rest scenario, held pose)
+  // without diverging.
   const Derived r = Derive(ScaledHyq(0.2));
   EXPECT_LT(r.d.plant.sim.step, PlantParams().sim.step);
   EXPECT_LE(r.d.stability, 0.8);

@@ -207,6 +207,25 @@ TEST(TableJobReplicates, EachSpeedIsLearnedWithEverySeedAndTheModelSeesTheReplic
   fs::remove_all(out);
 }
 
+// The warm start of a speed whose RCF default fails: the lower speed's learned policy with the
+// stride's speed and length scaled by the speed ratio, everything else as learned.
+TEST(TableJobWarmStart, ScalesVAndLAndKeepsTheRest) {
+  TrotPolicy learned;
+  learned.wcpg = RcfTrotParams(1.4);
+  learned.wcpg.V = 1.47;
+  learned.wcpg.L = 0.31;
+  learned.gains.kp_roll = 123.0;
+  const TrotPolicy p = WarmStartPolicy(learned, 1.4, 1.6);
+  EXPECT_NEAR(p.wcpg.V, 1.47 * 1.6 / 1.4, 1e-15);
+  EXPECT_NEAR(p.wcpg.L, 0.31 * 1.6 / 1.4, 1e-15);
+  EXPECT_EQ(p.wcpg.H, learned.wcpg.H);
+  EXPECT_EQ(p.wcpg.d, learned.wcpg.d);
+  EXPECT_EQ(p.wcpg.f, learned.wcpg.f);
+  EXPECT_EQ(p.gains.kp_roll, 123.0);
+  EXPECT_EQ(p.gains.Flatten(), learned.gains.Flatten());
+  test_util::ExpectErrorNaming([&] { WarmStartPolicy(learned, 0.0, 1.0); }, {"from_speed"});
+}
+
 TEST(TableJobOptions, NamesWhatIsWrong) {
   std::vector<std::string> log;
   TableJobOptions o = TinyJob("out", &log);
