@@ -30,7 +30,8 @@
 // Tuning guide: the cost barely moves -> raise initial_stddev (or the scales); the curve is noisy
 // or gets worse late -> lower the noise floor or raise the rollouts; many falls in the first
 // updates -> lower initial_stddev; a speed the initial policy cannot hold (falls) -> start from a
-// policy learned at a neighbouring speed (`--params`).
+// policy learned at a neighbouring speed (`--params`; `gaitlab table` does that itself,
+// learn/table_job.h WarmStartPolicy).
 #pragma once
 
 #include <functional>
