@@ -245,6 +245,21 @@ double LegKinematics::NearHome(int joint, double angle) const {
 }
 
 IkResult LegKinematics::Ik(const Eigen::Vector3d& p_BF, Eigen::Vector3d* q_out) const {
+  Chain c;
+  return Ik(p_BF, q_out, &c);
+}
+
+IkResult LegKinematics::IkRatesAndAccelerations(const Eigen::Vector3d& p_BF, const Eigen::Vector3d& v_BF,
+                                                const Eigen::Vector3d& a_BF, Eigen::Vector3d* q, Eigen::Vector3d* qd,
+                                                Eigen::Vector3d* qdd) const {
+  // The chain IK evaluates at its answer (for IkResult::error) is the one the rates need.
+  Chain c;
+  const IkResult res = Ik(p_BF, q, &c);
+  RatesAndAccelerations(c, v_BF, a_BF, qd, qdd);
+  return res;
+}
+
+IkResult LegKinematics::Ik(const Eigen::Vector3d& p_BF, Eigen::Vector3d* q_out, Chain* chain) const {
   IkResult res;
   Eigen::Vector3d& q = *q_out;
   const Eigen::Vector3d r = p_BF - geo_.p_BHaa;
@@ -299,7 +314,8 @@ IkResult LegKinematics::Ik(const Eigen::Vector3d& p_BF, Eigen::Vector3d* q_out) 
     if (q[i] < lower_[i] - kLimitSlack || q[i] > upper_[i] + kLimitSlack) res.clamped = true;
     q[i] = std::clamp(q[i], lower_[i], upper_[i]);
   }
-  res.error = (Fk(q) - p_BF).norm();
+  *chain = Evaluate(q);
+  res.error = (chain->p - p_BF).norm();
   return res;
 }
 
@@ -315,8 +331,12 @@ Eigen::Vector3d LegKinematics::JointAccelerations(const Eigen::Vector3d& q, cons
 void LegKinematics::JointRatesAndAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& v_BF,
                                                const Eigen::Vector3d& a_BF, Eigen::Vector3d* qd,
                                                Eigen::Vector3d* qdd) const {
+  RatesAndAccelerations(Evaluate(q), v_BF, a_BF, qd, qdd);
+}
+
+void LegKinematics::RatesAndAccelerations(const Chain& c, const Eigen::Vector3d& v_BF, const Eigen::Vector3d& a_BF,
+                                          Eigen::Vector3d* qd, Eigen::Vector3d* qdd) const {
   // One chain, one Jacobian, one inverse (or SVD) for both (the same arithmetic as the two calls).
-  const Chain c = Evaluate(q);
   Eigen::Matrix3d J;
   for (int i = 0; i < 3; ++i) J.col(i) = c.w[i].cross(c.p - c.o[i]);
   Eigen::Matrix3d J_inv;

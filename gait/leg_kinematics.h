@@ -147,12 +147,20 @@ class LegKinematics {
   /// calls every tick): *qd = JointRates(q, v_BF), *qdd = JointAccelerations(q, *qd, a_BF).
   void JointRatesAndAccelerations(const Eigen::Vector3d& q, const Eigen::Vector3d& v_BF, const Eigen::Vector3d& a_BF,
                                   Eigen::Vector3d* qd, Eigen::Vector3d* qdd) const;
+  /// Ik(p_BF, q) and then JointRatesAndAccelerations(*q, v_BF, a_BF, qd, qdd), the leg's chain at
+  /// the IK's answer evaluated once for both (bit-identical to the two calls).
+  IkResult IkRatesAndAccelerations(const Eigen::Vector3d& p_BF, const Eigen::Vector3d& v_BF,
+                                   const Eigen::Vector3d& a_BF, Eigen::Vector3d* q, Eigen::Vector3d* qd,
+                                   Eigen::Vector3d* qdd) const;
 
  private:
   struct Chain {  // joint origins o, current axes w and the foot p, all in B at some q
     Eigen::Vector3d o[3], w[3], p;
   };
   Chain Evaluate(const Eigen::Vector3d& q) const;
+  IkResult Ik(const Eigen::Vector3d& p_BF, Eigen::Vector3d* q, Chain* chain) const;  // *chain at the answer
+  void RatesAndAccelerations(const Chain& c, const Eigen::Vector3d& v_BF, const Eigen::Vector3d& a_BF,
+                             Eigen::Vector3d* qd, Eigen::Vector3d* qdd) const;
   // J^-1 into *J_inv when J's smallest singular value is provably >= sigma0_ (no SVD needed).
   bool WellConditioned(const Eigen::Matrix3d& J, Eigen::Matrix3d* J_inv) const;
   Eigen::Vector3d Solve(const Eigen::Matrix3d& J, const Eigen::Vector3d& b) const;

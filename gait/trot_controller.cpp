@@ -163,12 +163,10 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
     const double an = a_OF.norm();
     if (an > params_.max_foot_accel) a_OF *= params_.max_foot_accel / an;
     const Eigen::Vector3d p_B = origin_[i] + R_target * cmd.p_OF_H;
-    Eigen::Vector3d ql;
-    const IkResult ik = leg.Ik(p_B, &ql);
+    Eigen::Vector3d ql, qdl, qddl;
+    const IkResult ik = leg.IkRatesAndAccelerations(p_B, R_target * cmd.v_OF_H, R_target * a_OF, &ql, &qdl, &qddl);
     diag_.ik_unreachable += !ik.reachable;
     diag_.ik_clamped += ik.clamped;
-    Eigen::Vector3d qdl, qddl;
-    leg.JointRatesAndAccelerations(ql, R_target * cmd.v_OF_H, R_target * a_OF, &qdl, &qddl);
     legs_.Scatter(i, ql, &q_des);
     legs_.Scatter(i, qdl, &qd_des);
     for (int c = 0; c < 3; ++c) udot[plant.JointU(legs_.Joints(i)[c])] = qddl[c];

@@ -329,6 +329,19 @@ TEST(LegKinematics, JointRatesAndAccelerationsReproduceTheFootVelocityAndAcceler
         const Vector3d qd1 = k.JointRates(q, v);
         EXPECT_EQ(qd2, qd1) << robot.name << LegName(leg) << " t = " << t;
         EXPECT_EQ(qdd2, k.JointAccelerations(q, qd1, a)) << robot.name << LegName(leg) << " t = " << t;
+        // And IK with the rates at its answer (the controller's per-leg call) is IK then the rates.
+        const Vector3d target = p0 + Vector3d(0.01, -0.01, 0.02);
+        Vector3d q_ik, qd3, qdd3, q_sep;
+        const IkResult r3 = k.IkRatesAndAccelerations(target, v, a, &q_ik, &qd3, &qdd3);
+        const IkResult r1 = k.Ik(target, &q_sep);
+        Vector3d qd4, qdd4;
+        k.JointRatesAndAccelerations(q_sep, v, a, &qd4, &qdd4);
+        EXPECT_EQ(q_ik, q_sep);
+        EXPECT_EQ(r3.error, r1.error);
+        EXPECT_EQ(r3.reachable, r1.reachable);
+        EXPECT_EQ(r3.clamped, r1.clamped);
+        EXPECT_EQ(qd3, qd4);
+        EXPECT_EQ(qdd3, qdd4);
       }
     }
     EXPECT_LT(worst_qd, 1e-7) << robot.name;
