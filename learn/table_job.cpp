@@ -32,6 +32,9 @@ std::string SpeedHead(size_t i, size_t n, double v, int seed, bool replicated) {
   return buf;
 }
 
+// The warm start's initial policy in a speed's folder (table_job.h: initial_policy.json).
+std::string WarmStartFile(const std::string& dir) { return dir + "/initial_policy.json"; }
+
 // Learns (or resumes) one speed into `dir`; the record and the learned policy from memory.
 // `lower`: the policy learned at the next lower speed with the same seed (null for the first):
 // where the RCF default fails at `v` the run starts from it instead (WarmStartPolicy).
@@ -45,7 +48,7 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
   const Legs legs(*model);
   TrotPolicy initial = DefaultTrotPolicy(*model, legs, v);
   std::string start = "rcf default";
-  const std::string warm_path = dir + "/initial_policy.json";
+  const std::string warm_path = WarmStartFile(dir);
   if (FileExists(warm_path)) {
     // A warm start decided by an earlier session of this table: the same policy again.
     initial.FromJsonValue(ReadJsonFile(warm_path), warm_path);
@@ -104,7 +107,7 @@ TableSpeedRecord KeepSpeed(double v, int seed, const std::string& dir, LearnedPo
   rec.initial_cost = JsonNumber(JsonField(lj, "initial_cost", path), "total", path + ".initial_cost");
   rec.final_cost = JsonNumber(JsonField(lj, "final_cost", path), "total", path + ".final_cost");
   if (lj.contains("validation")) rec.validation = lj.at("validation");
-  if (FileExists(dir + "/initial_policy.json")) rec.start = dir + "/initial_policy.json";
+  if (FileExists(WarmStartFile(dir))) rec.start = WarmStartFile(dir);
   const std::string policy = dir + "/policy.json";
   const Json pj = ReadJsonFile(policy);
   learned->speed = v;

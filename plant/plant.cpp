@@ -309,13 +309,15 @@ void Plant::SetBaseVelocity(const SpatialVec& V_GB) {
 }
 
 void Plant::SetJointPositions(const Vector& q) {
-  Require(q.size() == NumJoints(), [&] { return "SetJointPositions: expected " + std::to_string(NumJoints()) + " values"; });
+  Require(q.size() == NumJoints(),
+          [&] { return "SetJointPositions: expected " + std::to_string(NumJoints()) + " values"; });
   StateChanged();
   for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneQ(state_, 0, q[j]);
 }
 
 void Plant::SetJointVelocities(const Vector& qd) {
-  Require(qd.size() == NumJoints(), [&] { return "SetJointVelocities: expected " + std::to_string(NumJoints()) + " values"; });
+  Require(qd.size() == NumJoints(),
+          [&] { return "SetJointVelocities: expected " + std::to_string(NumJoints()) + " values"; });
   StateChanged();
   for (int j = 0; j < NumJoints(); ++j) matter_.getMobilizedBody(mobods_[joint_bodies_[j]]).setOneU(state_, 0, qd[j]);
 }
@@ -704,8 +706,16 @@ Matrix Plant::MassMatrix() const {
   return M;
 }
 
+namespace {
+// The foot-force lists of the dynamics queries: one entry per foot (or none, where allowed).
+void RequireOneForcePerFoot(const std::vector<Vec3>& foot_forces, int feet, bool allow_empty) {
+  Require((allow_empty && foot_forces.empty()) || int(foot_forces.size()) == feet,
+          [&] { return "foot force list must have one entry per foot (" + std::to_string(feet) + ")"; });
+}
+}  // namespace
+
 SimTK::Vector_<SpatialVec> Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
-  Require(foot_forces.empty() || int(foot_forces.size()) == NumFeet(), [&] { return "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")"; });
+  RequireOneForcePerFoot(foot_forces, NumFeet(), true);
   // Simbody's gravity element keeps its body forces cached per configuration.
   system_.realize(State(), Stage::Position);
   SimTK::Vector_<SpatialVec> F = gravity_.getBodyForces(State());
@@ -724,7 +734,7 @@ void Plant::AddFootForces(const std::vector<Vec3>& foot_forces, SimTK::Vector_<S
 }
 
 Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) const {
-  Require(int(foot_forces.size()) == NumFeet(), [&] { return "foot force list must have one entry per foot (" + std::to_string(NumFeet()) + ")"; });
+  RequireOneForcePerFoot(foot_forces, NumFeet(), false);
   system_.realize(State(), Stage::Position);
   SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
   AddFootForces(foot_forces, &F);
@@ -736,7 +746,8 @@ Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) cons
 Vector Plant::BiasForces() const { return InverseDynamics(Vector(NumMobilities(), 0.0)); }
 
 Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_forces) const {
-  Require(udot.size() == NumMobilities(), [&] { return "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries"; });
+  Require(udot.size() == NumMobilities(),
+          [&] { return "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries"; });
   system_.realize(State(), Stage::Velocity);
   Vector tau;
   matter_.calcResidualForceIgnoringConstraints(State(), Vector(NumMobilities(), 0.0), GravityAndFootForces(foot_forces),
@@ -745,7 +756,8 @@ Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_
 }
 
 Vector Plant::ForwardDynamics(const Vector& tau, const std::vector<Vec3>& foot_forces) const {
-  Require(tau.size() == NumMobilities(), [&] { return "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries"; });
+  Require(tau.size() == NumMobilities(),
+          [&] { return "ForwardDynamics: tau must have " + std::to_string(NumMobilities()) + " entries"; });
   system_.realize(State(), Stage::Dynamics);  // calcAcceleration needs the articulated inertias
   Vector udot;
   SimTK::Vector_<SpatialVec> A_GB;

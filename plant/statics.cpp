@@ -49,7 +49,7 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
     if (stance[i]) feet.push_back(i);
   StaticStance out;
   out.foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
-  // Up to four stance feet the least-squares system lives on the stack (no allocation per call).
+  // Up to four stance feet the least-squares system and its decomposition live on the stack.
   using Matrix = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 12>;
   using Forces = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1>;
   Eigen::Matrix<double, 6, 1> target;

@@ -57,7 +57,8 @@ void RegisterBench(CLI::App& root) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = root.add_subcommand(
-      "bench", "speed: plant standing and trot pattern, closed-loop trot; the given configuration and the explicit 0.5 ms one");
+      "bench",
+      "speed: plant standing and trot pattern, closed-loop trot; the given configuration and the explicit 0.5 ms one");
   args->AddTo(cmd, false);
   cmd->add_option("--duration", args->duration, "simulated seconds per case")->capture_default_str()->check(CLI::Range(0.1, 1e4));
   cmd->add_option("--speed", args->speed,
@@ -66,7 +67,8 @@ void RegisterBench(CLI::App& root) {
   cmd->add_option("--repeats", args->repeats, "runs of every case (interleaved); medians are printed")
       ->capture_default_str()->check(CLI::Range(1, 100));
   cmd->add_flag("--given-only", args->given_only,
-                "only the given configuration (no explicit_0.5ms row: the previous default, explicit contact at 0.5 ms)");
+                "only the given configuration (no explicit_0.5ms row: the previous default, explicit contact "
+                "at 0.5 ms)");
   cmd->add_option("--compare", args->integrators,
                   "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") +
                       "), and/or 'mujoco': the same URDF in MuJoCo under the same trot pattern at 1 ms")
@@ -82,6 +84,17 @@ void RegisterBench(CLI::App& root) {
 #else
     const char* build = "Debug";
 #endif
+    // The previous default: explicit contact at 0.5 ms, the step halved from there until the
+    // robot's stability criterion holds (DeriveDefaults), under the same --config/--set. The
+    // --compare integrators run on it too (a fixed-step one at the implicit 1 ms would diverge).
+    PlantParams old;
+    old.sim.implicit_contact = false;
+    old.sim.step = 0.5e-3;
+    const PlantParams old_derived = DeriveDefaults(*model, legs, old).plant;
+    PlantParams explicit_params = args->LoadParams(nullptr, old_derived);
+    explicit_params.sim.integrator = "semi_explicit_euler";
+    explicit_params.sim.implicit_contact = false;
+    explicit_params.sim.step = old_derived.sim.step;
     [[maybe_unused]] bool mujoco = false;
     std::vector<std::string> integrators;
     for (const std::string& name : args->integrators) {  // before any run: a bad name fails at once
@@ -94,21 +107,10 @@ void RegisterBench(CLI::App& root) {
         continue;
       }
       integrators.push_back(name);
-      PlantParams p = base;
+      PlantParams p = explicit_params;
       p.sim.integrator = name;
       RequireValid(p.sim, "--compare");
     }
-    // The previous default: explicit contact at 0.5 ms, the step halved from there until the
-    // robot's stability criterion holds (DeriveDefaults), under the same --config/--set. The
-    // --compare integrators run on it too (a fixed-step one at the implicit 1 ms would diverge).
-    PlantParams old;
-    old.sim.implicit_contact = false;
-    old.sim.step = 0.5e-3;
-    const PlantParams old_derived = DeriveDefaults(*model, legs, old).plant;
-    PlantParams explicit_params = args->LoadParams(nullptr, old_derived);
-    explicit_params.sim.integrator = "semi_explicit_euler";
-    explicit_params.sim.implicit_contact = false;
-    explicit_params.sim.step = old_derived.sim.step;
     std::vector<Case> cases;
     cases.push_back({"given", base, {}, {}, {}, {}, {}, {}});
     if (!args->given_only) cases.push_back({"explicit_0.5ms", explicit_params, {}, {}, {}, {}, {}, {}});
@@ -175,10 +177,9 @@ void RegisterBench(CLI::App& root) {
                     ratio["closed_loop"].get<double>());
     }
     Json alts = Json::array();
-    for (const std::string& name : integrators) {
+    for (const std::string& name : integrators) {  // validated above
       PlantParams p = explicit_params;
       p.sim.integrator = name;
-      RequireValid(p.sim, "--compare");
       const BenchFigures stand = BenchStand(model, p, args->duration);
       const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
       Json j;
