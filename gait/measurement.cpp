@@ -9,8 +9,8 @@ void MeasureRobot(const Plant& plant, const Legs& legs, double contact_force, Ro
   m->X_GB = plant.BasePose();
   m->V_GB = plant.BaseVelocity();
   m->rpy = plant.BaseRpy();
-  m->q = plant.JointPositions();
-  m->qd = plant.JointVelocities();
+  plant.JointPositions(&m->q);
+  plant.JointVelocities(&m->qd);
   m->ground_height = plant.Ground().Height(m->X_GB.p()[0], m->X_GB.p()[1], &m->ground_dhdx, &m->ground_dhdy);
   for (int i = 0; i < kNumLegs; ++i) {
     const ContactSample c = plant.FootContact(legs.Foot(i));

@@ -156,6 +156,11 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   Eigen::VectorXd& kd = kd_;
   kp.setZero();
   kd.setZero();
+  // Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: the
+  // per-leg writes go through the data pointers of these owned (contiguous) vectors.
+  double* q_des_data = &q_des[0];
+  double* qd_des_data = &qd_des[0];
+  double* udot_data = &udot[0];
   for (int i = 0; i < kNumLegs; ++i) {
     const FootCommand& cmd = wcpg_.foot(i);
     const LegKinematics& leg = legs_.leg(i);
@@ -167,9 +172,12 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
     const IkResult ik = leg.IkRatesAndAccelerations(p_B, R_target * cmd.v_OF_H, R_target * a_OF, &ql, &qdl, &qddl);
     diag_.ik_unreachable += !ik.reachable;
     diag_.ik_clamped += ik.clamped;
-    legs_.Scatter(i, ql, &q_des);
-    legs_.Scatter(i, qdl, &qd_des);
-    for (int c = 0; c < 3; ++c) udot[plant.JointU(legs_.Joints(i)[c])] = qddl[c];
+    const auto& joints = legs_.Joints(i);
+    for (int c = 0; c < 3; ++c) {
+      q_des_data[joints[c]] = ql[c];
+      qd_des_data[joints[c]] = qdl[c];
+      udot_data[plant.JointU(joints[c])] = qddl[c];
+    }
     // Gains at this leg's phase.
     const double phase = use_est ? estimator_.LegPhase(i) : wcpg_.Phase(i);
     policy_.gains.Evaluate(phase, &jg);
@@ -206,7 +214,8 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   // ---- InvDyn with the trunk load and the stabilisation wrench on the stance feet ----
   Vector& tau_ff = diag_.tau_ff;
   if (params_.inverse_dynamics) {
-    tau_ff = SolveStanceDynamics(plant, udot, stance, W_G, params_.wrench_length).joint_torques;
+    SolveStanceDynamics(plant, udot, stance, W_G, params_.wrench_length, &stance_solve_, &stance_scratch_);
+    tau_ff = stance_solve_.joint_torques;
   } else {
     tau_ff = 0;
   }

@@ -43,6 +43,7 @@
 #include "gait/phase_estimator.h"
 #include "gait/trot_policy.h"
 #include "plant/plant.h"
+#include "plant/statics.h"
 
 namespace gaitlab {
 
@@ -157,6 +158,8 @@ class TrotController {
   std::vector<bool> stance_;
   SimTK::Vector udot_;
   Eigen::VectorXd kp_, kd_;
+  StaticStance stance_solve_;  ///< the stance inverse dynamics' answer and scratch, reused per tick
+  StanceScratch stance_scratch_;
 };
 
 }  // namespace gaitlab

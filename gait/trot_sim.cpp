@@ -93,9 +93,10 @@ class TrotMetrics {
   }
 
   void Add(const Plant& plant, const TrotController& ctrl, const TickSample& x, TrotSummary* s) {
-    const Vector& ta = plant.AppliedTorques();
-    const Vector& q = x.q;
-    const Vector& qd = x.qd;
+    // A trotting robot has joints: the data pointers (Vector's operator[] is an out-of-line call).
+    const double* ta = &plant.AppliedTorques()[0];
+    const double* q = &x.q[0];
+    const double* qd = &x.qd[0];
     s->max_roll = std::max(s->max_roll, std::abs(x.rpy.roll));
     for (int i = 0; i < kNumLegs; ++i)
       for (int c = 0; c < 3; ++c)
@@ -315,8 +316,8 @@ TrotSummary RunTrot(std::shared_ptr<const RobotModel> model, const PlantParams& 
     if (observer) observer(plant, ctrl);
     x.X = plant.BasePose();
     x.rpy = plant.BaseRpy();
-    x.q = plant.JointPositions();
-    x.qd = plant.JointVelocities();
+    plant.JointPositions(&x.q);
+    plant.JointVelocities(&x.qd);
     metrics.Add(plant, ctrl, x, &s);
     CountClamps(plant, ctrl, &s);
     if (csv) csv->Row(plant, ctrl, x);

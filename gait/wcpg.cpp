@@ -149,6 +149,7 @@ void Wcpg::SetParams(const WcpgParams& params) {
   omega_st_ = kappa_st_ * kPi * params_.f / params_.d;
   omega_sw_ = kappa_sw_ * kPi * params_.f / (1 - params_.d);
   if (params_.adapt_touchdown != adapt_was) InitTouchdownModes();
+  d_now_valid_ = false;
 }
 
 // Finds ω_st, ω_sw (as factors κ on the sharp-switch values πf/d and πf/(1−d)) such that, on
@@ -321,7 +322,11 @@ void Wcpg::Step(double dt, const std::array<bool, kNumLegs>& contact) {
   Deriv k1, k2;
   LegArray u1, w1, x1, z1;
   for (int n = 0; n < params_.substeps; ++n) {
-    Derivatives(u_, w_, x_, z_, &k1);
+    if (n == 0 && d_now_valid_) {
+      k1 = d_now_;
+    } else {
+      Derivatives(u_, w_, x_, z_, &k1);
+    }
     for (int i = 0; i < kNumLegs; ++i) {
       u1[i] = u_[i] + h * k1.du[i];
       w1[i] = w_[i] + h * k1.dw[i];
@@ -374,8 +379,9 @@ void Wcpg::AdaptTouchdown(const std::array<bool, kNumLegs>& contact) {
 // flow (σ' = σ(1 − σ), ω̇ from the switch, ċ from the other legs' ẇ).
 void Wcpg::UpdateOutputs() {
   const WcpgParams& p = params_;
-  Deriv d1;
+  Deriv& d1 = d_now_;
   Derivatives(u_, w_, x_, z_, &d1);
+  d_now_valid_ = true;
   LegArray c, dc;
   Coupling(u_, w_, &c, &d1.du, &d1.dw, &dc);
   for (int i = 0; i < kNumLegs; ++i) {

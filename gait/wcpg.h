@@ -287,6 +287,10 @@ class Wcpg {
   enum class TdMode { kStance, kLift, kArmed };
   std::array<TdMode, kNumLegs> td_mode_{};
   std::array<FootCommand, kNumLegs> foot_{};
+  // The derivatives at the current state, from UpdateOutputs: the next Step's first stage
+  // (until SetParams changes what they depend on).
+  Deriv d_now_{};
+  bool d_now_valid_ = false;
 };
 
 }  // namespace gaitlab

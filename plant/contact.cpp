@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "lib/error.h"
+
 namespace gaitlab {
 
 using SimTK::Vec3;
@@ -89,13 +91,15 @@ ContactSample FootContactForce::Sample(const SimTK::State& state, int i) const {
 void FootContactForce::calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
                                  SimTK::Vector_<Vec3>&, SimTK::Vector&) const {
   if (!apply_) return;
+  last_.resize(spheres_.size());
   for (int i = 0; i < NumSpheres(); ++i) {
-    const ContactSample c = Sample(state, i);
+    const ContactSample& c = last_[i] = Sample(state, i);
     if (!c.in_contact) continue;
     const SimTK::MobilizedBody& body = matter_.getMobilizedBody(spheres_[i].body);
     const Vec3 r = c.p_GC - body.getBodyOriginLocation(state);
     bodyForces[spheres_[i].body] += SimTK::SpatialVec(r % c.force_G, c.force_G);
   }
+  last_valid_ = true;
 }
 
 SimTK::Real FootContactForce::calcPotentialEnergy(const SimTK::State& state) const {
@@ -113,12 +117,13 @@ void FootContactForce::ResetAnchors(SimTK::State& state) const {
   for (ContactAnchor& a : UpdAnchors(state)) a = ContactAnchor();
 }
 
-void FootContactForce::UpdateAnchors(SimTK::State& state) const {
+void FootContactForce::UpdateAnchors(SimTK::State& state, const std::vector<ContactSample>* samples) const {
   // No allocation on this per-step path: sphere i is sampled (which reads only anchor i) before
   // anchor i changes.
+  Require(!samples || int(samples->size()) == NumSpheres(), "UpdateAnchors: one sample per sphere expected");
   std::vector<ContactAnchor>& anchors = UpdAnchors(state);
   for (int i = 0; i < NumSpheres(); ++i) {
-    const ContactSample c = Sample(state, i);
+    const ContactSample c = samples ? (*samples)[i] : Sample(state, i);
     ContactAnchor& a = anchors[i];
     if (!c.in_contact) {
       a.active = a.sliding = false;

@@ -73,11 +73,19 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   /// Force on sphere i in this state (needs Stage::Velocity).
   ContactSample Sample(const SimTK::State& state, int i) const;
   /// Moves/creates/drops the anchors for the current state (call between integration intervals).
-  void UpdateAnchors(SimTK::State& state) const;
+  /// `samples`, where given, must be Sample(state, i) of every sphere at this state and anchors
+  /// (a caller that has them already); otherwise they are computed here.
+  void UpdateAnchors(SimTK::State& state, const std::vector<ContactSample>* samples = nullptr) const;
   /// Sets the anchor of sphere i (e.g. to start a contact pre-loaded at static equilibrium).
   void SetAnchor(SimTK::State& state, int i, const ContactAnchor& anchor) const { UpdAnchors(state)[i] = anchor; }
   /// Resets every anchor (no contact history).
   void ResetAnchors(SimTK::State& state) const;
+
+  /// The samples of every sphere that calcForce computed on its last call since
+  /// ClearLastSamples, or null where it has not run since (or applies no force): a step that
+  /// realizes Dynamics and then needs the same samples reads them here instead of again.
+  const std::vector<ContactSample>* LastSamples() const { return last_valid_ ? &last_ : nullptr; }
+  void ClearLastSamples() const { last_valid_ = false; }
 
   /// false: compute samples for queries only, apply no force (another contact model is active).
   void SetApplyForces(bool apply) { apply_ = apply; }
@@ -116,6 +124,8 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   std::shared_ptr<const Terrain> terrain_;
   bool apply_ = true;
   mutable SimTK::DiscreteVariableIndex anchors_index_;  // set once, at realizeTopology
+  mutable std::vector<ContactSample> last_;  // calcForce's samples (LastSamples)
+  mutable bool last_valid_ = false;
 };
 
 }  // namespace gaitlab

@@ -42,18 +42,21 @@ class JointForces : public SimTK::Force::Custom::Implementation {
   }
   void calcForce(const SimTK::State& state, SimTK::Vector_<SpatialVec>&, SimTK::Vector_<Vec3>&,
                  Vector& mobilityForces) const override {
-    const Vector& tau = SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get();
-    const Vector& q = state.getQ();
-    const Vector& u = state.getU();
+    if (joints_.empty()) return;
+    // Through the data pointers: Vector's operator[] is an out-of-line, index-checked call.
+    const double* tau = &SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get()[0];
+    const double* q = &state.getQ()[0];
+    const double* u = &state.getU()[0];
+    double* mobility = &mobilityForces[0];
     for (size_t j = 0; j < joints_.size(); ++j) {
       const Joint& J = joints_[j];
       const double qj = q[J.q], uj = u[J.u];
-      double f = tau[int(j)] - J.damping * uj;
+      double f = tau[j] - J.damping * uj;
       if (k_ > 0) {
         if (qj < J.lower) f += std::max(0.0, k_ * (J.lower - qj) - d_ * uj);
         else if (qj > J.upper) f -= std::max(0.0, k_ * (qj - J.upper) + d_ * uj);
       }
-      mobilityForces[J.u] += f;
+      mobility[J.u] += f;
     }
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override {
@@ -262,7 +265,14 @@ int Plant::JointIndex(const std::string& name) const {
   throw Error(model_->source + ": unknown joint '" + name + "'");
 }
 
+void Plant::ForgetQueries() const {
+  if (feet_sampled_ > 0) std::fill(foot_sampled_.begin(), foot_sampled_.end(), 0);
+  feet_sampled_ = 0;
+  rpy_known_ = false;
+}
+
 void Plant::StateChanged() {
+  ForgetQueries();
   if (integ_ && integ_ready_) {
     steps_before_ += integ_->getNumStepsTaken();
     evals_before_ += integ_->getNumRealizations();
@@ -296,6 +306,7 @@ void Plant::PreloadContact(int foot, const Vec3& F_G) {
   const Vec3 p_surface = c.p_GC - contact_->HeightAbove(c.p_GC) * n;
   a.p_GA = p_surface + ft * (params_.contact.stick_length / fn);  // F_t = -k_t (C - A), k_t = F_n / l
   contact_->SetAnchor(state_, foot, a);
+  ForgetQueries();
 }
 
 void Plant::SetBasePose(const Transform& X_GB) {
@@ -348,16 +359,23 @@ void Plant::SetBaseExternalForce(const Vec3& F_G) {
 
 StepResult Plant::Step(const Vector& tau) {
   Require(tau.size() == NumJoints(), [&] { return "Step: expected " + std::to_string(NumJoints()) + " torques"; });
-  for (int j = 0; j < NumJoints(); ++j) {
-    if (!std::isfinite(tau[j]))
-      return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
-  }
+  const int nj = NumJoints();
   saturated_joints_ = 0;
-  for (int j = 0; j < NumJoints(); ++j) {
-    applied_tau_[j] = std::clamp(tau[j], -effort_[j], effort_[j]);
-    saturated_joints_ += applied_tau_[j] != tau[j];
+  if (nj > 0) {  // (a passive body has none) through the data pointers: Vector's operator[] is
+                 // an out-of-line, index-checked call
+    const double* t = &tau[0];
+    for (int j = 0; j < nj; ++j) {
+      if (!std::isfinite(t[j]))
+        return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
+    }
+    double* applied = &applied_tau_[0];
+    for (int j = 0; j < nj; ++j) {
+      applied[j] = std::clamp(t[j], -effort_[j], effort_[j]);
+      saturated_joints_ += applied[j] != t[j];
+    }
   }
   if (!integ_) return StepOwn();
+  ForgetQueries();  // the step changes the state (and the anchors first)
   try {
     SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
     system_.realize(s, Stage::Velocity);
@@ -399,9 +417,13 @@ StepResult Plant::StepOwn() {
     const double h = params_.sim.control_period / n;
     for (int i = 0; i < n; ++i) {
       system_.realize(s, Stage::Velocity);
-      contact_->UpdateAnchors(s);
+      // The first sub-step starts from the state the controller read: its FootContact samples
+      // (when it read every foot) are the ones the anchor update needs.
+      contact_->UpdateAnchors(s, i == 0 && feet_sampled_ == NumFeet() ? &foot_samples_ : nullptr);
+      ForgetQueries();
       // udot from the forces of the Dynamics stage. The model has no constraints, so this is
       // what realize(Acceleration) computes, at about 60% of its cost (measured).
+      contact_->ClearLastSamples();
       system_.realize(s, Stage::Dynamics);
       matter_.calcAccelerationIgnoringConstraints(s, system_.getMobilityForces(s, Stage::Dynamics),
                                                   system_.getRigidBodyForces(s, Stage::Dynamics), udot_, A_GB_);
@@ -459,8 +481,10 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
   const int nf = NumFeet();
   im.active.clear();
   bool refresh = s.getTime() - im.time >= params_.sim.inertia_refresh - 1e-12;
+  // The contact element's samples of this state's Dynamics stage, where it computed them.
+  const std::vector<ContactSample>* computed = contact_->LastSamples();
   for (int i = 0; i < nf; ++i) {
-    im.samples[i] = contact_->Sample(s, i);
+    im.samples[i] = computed ? (*computed)[i] : contact_->Sample(s, i);
     const ContactSample& c = im.samples[i];
     if (!c.in_contact) {
       im.slot[i] = -1;  // a foot that left contact refreshes W when it touches down again
@@ -591,11 +615,13 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
 }
 
 StepResult Plant::CheckFinite(const SimTK::State& s) const {
-  const Vector& q = s.getQ();
-  const Vector& u = s.getU();
-  for (int i = 0; i < q.size(); ++i)
+  // Through the data pointers (Vector's operator[] is an out-of-line, index-checked call).
+  const int nq = s.getNQ(), nu = s.getNU();
+  const double* q = nq > 0 ? &s.getQ()[0] : nullptr;
+  const double* u = nu > 0 ? &s.getU()[0] : nullptr;
+  for (int i = 0; i < nq; ++i)
     if (!std::isfinite(q[i])) return {StepStatus::kDiverged, "non-finite position at t = " + std::to_string(s.getTime()) + " s"};
-  for (int i = 0; i < u.size(); ++i)
+  for (int i = 0; i < nu; ++i)
     if (!std::isfinite(u[i]) || std::abs(u[i]) > 1e3)
       return {StepStatus::kDiverged, "velocity " + std::to_string(u[i]) + " in mobility " + std::to_string(i) +
                                          " at t = " + std::to_string(s.getTime()) + " s"};
@@ -612,7 +638,8 @@ StepResult Plant::Run(const Vector& tau, double duration) {
 }
 
 int Plant::JointsInStop() const {
-  const Vector& q = State().getQ();
+  if (joint_forces_.empty()) return 0;
+  const double* q = &State().getQ()[0];  // (Vector's operator[] is an out-of-line call)
   int n = 0;
   for (const JointForceSpec& J : joint_forces_) n += q[J.q] < J.lower || q[J.q] > J.upper;
   return n;
@@ -655,23 +682,43 @@ SpatialVec Plant::BaseVelocity() const {
 }
 
 Rpy Plant::BaseRpy() const {
+  if (rpy_known_) return rpy_;
   const Vec3 zyx = BasePose().R().convertThreeAxesRotationToThreeAngles(SimTK::BodyRotationSequence, SimTK::ZAxis,
                                                                           SimTK::YAxis, SimTK::XAxis);
-  return {zyx[2], zyx[1], zyx[0]};
+  rpy_ = {zyx[2], zyx[1], zyx[0]};
+  rpy_known_ = true;
+  return rpy_;
 }
 
 Vector Plant::JointPositions() const {
-  const Vector& q_all = State().getQ();
   Vector q(NumJoints());
-  for (int j = 0; j < NumJoints(); ++j) q[j] = q_all[joint_forces_[j].q];
+  JointPositions(&q);
   return q;
 }
 
 Vector Plant::JointVelocities() const {
-  const Vector& u_all = State().getU();
   Vector u(NumJoints());
-  for (int j = 0; j < NumJoints(); ++j) u[j] = u_all[joint_u_[j]];
+  JointVelocities(&u);
   return u;
+}
+
+// Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: these
+// per-tick reads go through the data pointers (a Vector of its own, and the state's q and u, are
+// contiguous).
+void Plant::JointPositions(Vector* q) const {
+  if (q->size() != NumJoints()) q->resize(NumJoints());
+  if (NumJoints() == 0) return;
+  const double* q_all = &State().getQ()[0];
+  double* out = &(*q)[0];
+  for (int j = 0; j < NumJoints(); ++j) out[j] = q_all[joint_forces_[j].q];
+}
+
+void Plant::JointVelocities(Vector* qd) const {
+  if (qd->size() != NumJoints()) qd->resize(NumJoints());
+  if (NumJoints() == 0) return;
+  const double* u_all = &State().getU()[0];
+  double* out = &(*qd)[0];
+  for (int j = 0; j < NumJoints(); ++j) out[j] = u_all[joint_u_[j]];
 }
 
 Vec3 Plant::FootPosition(int foot) const {
@@ -695,8 +742,19 @@ Matrix Plant::FootJacobian(int foot) const {
 }
 
 ContactSample Plant::FootContact(int foot) const {
-  system_.realize(State(), Stage::Velocity);
-  return contact_->Sample(State(), foot);
+  Require(foot >= 0 && foot < NumFeet(), [&] { return "FootContact: no foot " + std::to_string(foot); });
+  if (int(foot_samples_.size()) != NumFeet()) {
+    foot_samples_.resize(NumFeet());
+    foot_sampled_.assign(NumFeet(), 0);
+    feet_sampled_ = 0;
+  }
+  if (!foot_sampled_[foot]) {
+    system_.realize(State(), Stage::Velocity);
+    foot_samples_[foot] = contact_->Sample(State(), foot);
+    foot_sampled_[foot] = 1;
+    ++feet_sampled_;
+  }
+  return foot_samples_[foot];
 }
 
 Matrix Plant::MassMatrix() const {
@@ -714,13 +772,13 @@ void RequireOneForcePerFoot(const std::vector<Vec3>& foot_forces, int feet, bool
 }
 }  // namespace
 
-SimTK::Vector_<SpatialVec> Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
+const SimTK::Vector_<SpatialVec>& Plant::GravityAndFootForces(const std::vector<Vec3>& foot_forces) const {
   RequireOneForcePerFoot(foot_forces, NumFeet(), true);
   // Simbody's gravity element keeps its body forces cached per configuration.
   system_.realize(State(), Stage::Position);
-  SimTK::Vector_<SpatialVec> F = gravity_.getBodyForces(State());
-  if (!foot_forces.empty()) AddFootForces(foot_forces, &F);
-  return F;
+  body_forces_ = gravity_.getBodyForces(State());
+  if (!foot_forces.empty()) AddFootForces(foot_forces, &body_forces_);
+  return body_forces_;
 }
 
 void Plant::AddFootForces(const std::vector<Vec3>& foot_forces, SimTK::Vector_<SpatialVec>* F) const {
@@ -734,25 +792,35 @@ void Plant::AddFootForces(const std::vector<Vec3>& foot_forces, SimTK::Vector_<S
 }
 
 Vector Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces) const {
+  Vector tau;
+  FootForcesToGeneralized(foot_forces, &tau);
+  return tau;
+}
+
+void Plant::FootForcesToGeneralized(const std::vector<Vec3>& foot_forces, Vector* tau) const {
   RequireOneForcePerFoot(foot_forces, NumFeet(), false);
   system_.realize(State(), Stage::Position);
-  SimTK::Vector_<SpatialVec> F(matter_.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
-  AddFootForces(foot_forces, &F);
-  Vector tau;
-  matter_.multiplyBySystemJacobianTranspose(State(), F, tau);
-  return tau;
+  if (body_forces_.size() != matter_.getNumBodies()) body_forces_.resize(matter_.getNumBodies());
+  body_forces_ = SpatialVec(Vec3(0), Vec3(0));
+  AddFootForces(foot_forces, &body_forces_);
+  matter_.multiplyBySystemJacobianTranspose(State(), body_forces_, *tau);
 }
 
 Vector Plant::BiasForces() const { return InverseDynamics(Vector(NumMobilities(), 0.0)); }
 
 Vector Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_forces) const {
+  Vector tau;
+  InverseDynamics(udot, foot_forces, &tau);
+  return tau;
+}
+
+void Plant::InverseDynamics(const Vector& udot, const std::vector<Vec3>& foot_forces, Vector* tau) const {
   Require(udot.size() == NumMobilities(),
           [&] { return "InverseDynamics: udot must have " + std::to_string(NumMobilities()) + " entries"; });
   system_.realize(State(), Stage::Velocity);
-  Vector tau;
-  matter_.calcResidualForceIgnoringConstraints(State(), Vector(NumMobilities(), 0.0), GravityAndFootForces(foot_forces),
-                                               udot, tau);
-  return tau;
+  if (zero_mobility_forces_.size() != NumMobilities()) zero_mobility_forces_ = Vector(NumMobilities(), 0.0);
+  matter_.calcResidualForceIgnoringConstraints(State(), zero_mobility_forces_, GravityAndFootForces(foot_forces), udot,
+                                               *tau);
 }
 
 Vector Plant::ForwardDynamics(const Vector& tau, const std::vector<Vec3>& foot_forces) const {

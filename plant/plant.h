@@ -137,6 +137,10 @@ class Plant {
   Rpy BaseRpy() const;
   SimTK::Vector JointPositions() const;
   SimTK::Vector JointVelocities() const;
+  /// The same into *q (*qd), resized to NumJoints() if it is not: no allocation per call on a
+  /// vector that is reused (the control loop's reads).
+  void JointPositions(SimTK::Vector* q) const;
+  void JointVelocities(SimTK::Vector* qd) const;
   const SimTK::Vector& AppliedTorques() const { return applied_tau_; }
   /// Joints whose commanded torque the effort limit clipped on the last Step (0 with
   /// limits.saturate_effort off).
@@ -155,9 +159,13 @@ class Plant {
   /// at the sphere centres) and gravity; no contact model, stops or damping.
   SimTK::Vector InverseDynamics(const SimTK::Vector& udot,
                                 const std::vector<SimTK::Vec3>& foot_forces = {}) const;
+  /// The same into *tau (no allocation once *tau has nu entries).
+  void InverseDynamics(const SimTK::Vector& udot, const std::vector<SimTK::Vec3>& foot_forces,
+                       SimTK::Vector* tau) const;
   /// The generalized forces J' f (nu) of forces on the feet (N, in G, one per foot, applied at
   /// the sphere centres): one Simbody multiplyBySystemJacobianTranspose.
   SimTK::Vector FootForcesToGeneralized(const std::vector<SimTK::Vec3>& foot_forces) const;
+  void FootForcesToGeneralized(const std::vector<SimTK::Vec3>& foot_forces, SimTK::Vector* tau) const;
   /// udot from generalized forces tau (nu), gravity and the given foot forces only.
   SimTK::Vector ForwardDynamics(const SimTK::Vector& tau,
                                 const std::vector<SimTK::Vec3>& foot_forces = {}) const;
@@ -187,7 +195,8 @@ class Plant {
   bool TouchingDown();
   void AddSimbodyContact(const std::vector<ContactSphere>& spheres);
   StepResult CheckFinite(const SimTK::State& s) const;
-  SimTK::Vector_<SimTK::SpatialVec> GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
+  /// Gravity's body forces plus the given foot forces, in body_forces_ (valid until the next call).
+  const SimTK::Vector_<SimTK::SpatialVec>& GravityAndFootForces(const std::vector<SimTK::Vec3>& foot_forces) const;
   void AddFootForces(const std::vector<SimTK::Vec3>& foot_forces, SimTK::Vector_<SimTK::SpatialVec>* F) const;
 
   std::shared_ptr<const RobotModel> model_;
@@ -214,6 +223,19 @@ class Plant {
   long own_steps_ = 0;
   SimTK::Vector qdot_, udot_;
   SimTK::Vector_<SimTK::SpatialVec> A_GB_;
+  // Scratch of the const dynamics queries, reused so that the controller's per-tick queries do
+  // not allocate (a Plant is used by one thread at a time, as its Simbody state's cache is).
+  mutable SimTK::Vector_<SimTK::SpatialVec> body_forces_;
+  mutable SimTK::Vector zero_mobility_forces_;
+  // Queries of this state that the control loop repeats, kept until the state or the anchors
+  // change (ForgetQueries): the feet's contact samples (FootContact, reused by the next step's
+  // anchor update) and the trunk's angles.
+  void ForgetQueries() const;
+  mutable std::vector<ContactSample> foot_samples_;
+  mutable std::vector<char> foot_sampled_;
+  mutable int feet_sampled_ = 0;
+  mutable Rpy rpy_;
+  mutable bool rpy_known_ = false;
   long steps_before_ = 0, evals_before_ = 0;
   struct Implicit;  ///< the implicit contact's reused apparent inertia (plant.cpp)
   std::unique_ptr<Implicit> implicit_;

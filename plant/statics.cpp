@@ -38,41 +38,60 @@ void SolveBaseRows(const Plant& plant, const std::vector<int>& feet, Eigen::Matr
 
 StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
                                  const SimTK::SpatialVec& W_base, double moment_length) {
+  StaticStance out;
+  StanceScratch scratch;
+  SolveStanceDynamics(plant, udot, stance, W_base, moment_length, &out, &scratch);
+  return out;
+}
+
+void SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
+                         const SimTK::SpatialVec& W_base, double moment_length, StaticStance* out,
+                         StanceScratch* scratch) {
   Require(int(stance.size()) == plant.NumFeet(), "SolveStanceDynamics: one stance flag per foot expected");
   Require(plant.Model().bodies[0].type == JointType::kFree, "SolveStanceDynamics needs a floating base");
   Require(std::isfinite(moment_length) && moment_length > 0, "SolveStanceDynamics: moment_length must be > 0 m");
   // The free root's six mobilities come first: angular (in G), then linear (in G).
-  const SimTK::Vector tau0 = plant.InverseDynamics(udot);
-  std::vector<int> feet;
-  feet.reserve(plant.NumFeet());
+  SimTK::Vector& tau0 = scratch->tau0;
+  plant.InverseDynamics(udot, {}, &tau0);
+  std::vector<int>& feet = scratch->feet;
+  feet.clear();
   for (int i = 0; i < plant.NumFeet(); ++i)
     if (stance[i]) feet.push_back(i);
-  StaticStance out;
-  out.foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
+  out->base_residual = 0;
+  out->foot_forces.assign(plant.NumFeet(), SimTK::Vec3(0));
   // Up to four stance feet the least-squares system and its decomposition live on the stack.
   using Matrix = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 12>;
   using Forces = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1>;
+  // Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: the
+  // reads go through the data pointers of these owned (contiguous) vectors.
+  const double* t0 = &tau0[0];
   Eigen::Matrix<double, 6, 1> target;
   for (int r = 0; r < 3; ++r) {
-    target(r) = tau0[r] + W_base[0][r];
-    target(3 + r) = tau0[3 + r] + W_base[1][r];
+    target(r) = t0[r] + W_base[0][r];
+    target(3 + r) = t0[3 + r] + W_base[1][r];
   }
   if (feet.size() > 4) {
-    SolveBaseRows<Eigen::MatrixXd, Eigen::VectorXd>(plant, feet, target, moment_length, &out);
+    SolveBaseRows<Eigen::MatrixXd, Eigen::VectorXd>(plant, feet, target, moment_length, out);
   } else if (!feet.empty()) {
-    SolveBaseRows<Matrix, Forces>(plant, feet, target, moment_length, &out);
+    SolveBaseRows<Matrix, Forces>(plant, feet, target, moment_length, out);
   } else {
-    out.base_residual = target.norm();
+    out->base_residual = target.norm();
   }
   // Joint rows: tau = (M udot + h) - sum_i J_i^T f_i, the second term in one transpose pass.
-  const SimTK::Vector Jtf = feet.empty() ? SimTK::Vector(plant.NumMobilities(), 0.0)
-                                         : plant.FootForcesToGeneralized(out.foot_forces);
-  out.joint_torques = SimTK::Vector(plant.NumJoints());
-  for (int j = 0; j < plant.NumJoints(); ++j) {
-    const int u = plant.JointU(j);
-    out.joint_torques[j] = tau0[u] - Jtf[u];
+  const int nj = plant.NumJoints();
+  if (out->joint_torques.size() != nj) out->joint_torques.resize(nj);
+  if (nj == 0) return;  // a passive body
+  double* tau = &out->joint_torques[0];
+  if (feet.empty()) {
+    for (int j = 0; j < nj; ++j) tau[j] = t0[plant.JointU(j)];
+    return;
   }
-  return out;
+  plant.FootForcesToGeneralized(out->foot_forces, &scratch->jtf);
+  const double* jtf = &scratch->jtf[0];
+  for (int j = 0; j < nj; ++j) {
+    const int u = plant.JointU(j);
+    tau[j] = t0[u] - jtf[u];
+  }
 }
 
 StaticStance SolveStaticStance(const Plant& plant, const std::vector<bool>& stance) {

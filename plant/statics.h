@@ -31,6 +31,17 @@ StaticStance SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, 
                                  const SimTK::SpatialVec& W_base = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)),
                                  double moment_length = 1.0);
 
+/// The intermediate vectors of SolveStanceDynamics, kept by a caller that solves every tick.
+struct StanceScratch {
+  SimTK::Vector tau0, jtf;
+  std::vector<int> feet;
+};
+/// The same into *out, with *scratch reused: no allocation per call once both are sized (the
+/// controller's per-tick form); the same numbers as the returning form.
+void SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const std::vector<bool>& stance,
+                         const SimTK::SpatialVec& W_base, double moment_length, StaticStance* out,
+                         StanceScratch* scratch);
+
 /// Foot forces and joint torques that hold the current configuration still (udot = 0,
 /// velocities as they are) with the given feet in stance: the minimum-norm ground forces that
 /// balance the base (Coriolis and gravity through the whole tree) and the joint torques that

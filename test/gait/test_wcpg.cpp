@@ -398,6 +398,30 @@ TEST(Wcpg, TwoSubstepsPerTickFollowTheConvergedPath) {
   }
 }
 
+// Step starts from the derivatives the outputs were computed with at the current state; a
+// parameter change must drop them. Reset's state depends only on the gait, d and b_p, not on the
+// step length or the speed, so a pattern reset at one (L, V) and switched to another before its
+// first step must step exactly (bit for bit) as one built with the second.
+TEST(Wcpg, ChangedParametersTakeEffectAtTheNextStepExactly) {
+  const WcpgParams p1 = RcfTrotParams(0.8);
+  WcpgParams p2 = p1;
+  p2.V *= 1.5;
+  p2.L *= 1.5;
+  p2.H *= 0.8;
+  Wcpg switched(p1);
+  switched.Reset();
+  switched.SetParams(p2);
+  Wcpg built(p2);
+  const auto a = Simulate(&switched, 2.0, 0.0), b = Simulate(&built, 2.0, 0.0);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k)
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      ASSERT_EQ(a[k].foot[leg].p_OF_H, b[k].foot[leg].p_OF_H) << "tick " << k << " leg " << leg;
+      ASSERT_EQ(a[k].foot[leg].v_OF_H, b[k].foot[leg].v_OF_H) << "tick " << k << " leg " << leg;
+      ASSERT_EQ(a[k].foot[leg].a_OF_H, b[k].foot[leg].a_OF_H) << "tick " << k << " leg " << leg;
+    }
+}
+
 // ------------------------------------------------------------------ touch-down adaptation
 
 TEST(Wcpg, EarlyContactStartsTheStanceLineAtOnceWithoutMovingThePhase) {

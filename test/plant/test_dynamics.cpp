@@ -5,6 +5,8 @@
 // written out by hand.
 #include "plant/plant.h"
 
+#include "plant/scenarios.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -505,6 +507,60 @@ TEST(Dynamics, MechanicalPowerIsTheSumOfAbsoluteJointPowersWithSaturatedTorques)
   }
   EXPECT_GT(expected, 0.0);
   EXPECT_NEAR(plant.MechanicalPower(), expected, 1e-12 * expected);
+}
+
+// The plant keeps what the control loop asks twice of one state (each foot's contact sample, the
+// trunk's angles) until the state changes, and its next step's anchor update reuses the samples.
+// So a plant asked every tick and one never asked must step to the same state bit for bit, and
+// the answers after a step or a state change must be those of a plant that never answered before.
+// HyQ dropped from 2 cm with a sideways push: touch-downs, sliding and sticking feet.
+TEST(Dynamics, QueriesOfAStateAreReusedUntilItChangesAndNeverChangeTheMotion) {
+  Plant asked(Load(kHyq), PlantParams{}), quiet(Load(kHyq), PlantParams{});
+  const JointHold hold_asked = StandOnGround(asked, 0.02), hold_quiet = StandOnGround(quiet, 0.02);
+  const SpatialVec push(Vec3(0.5, 0, 0), Vec3(0.3, 0.8, 0));
+  asked.SetBaseVelocity(push);
+  quiet.SetBaseVelocity(push);
+  double most_force = 0;
+  for (int k = 0; k < 600; ++k) {
+    for (int f = 0; f < asked.NumFeet(); ++f) most_force = std::max(most_force, asked.FootContact(f).normal_force);
+    (void)asked.BaseRpy();
+    ASSERT_TRUE(asked.Step(hold_asked.Torques(asked)).ok());
+    ASSERT_TRUE(quiet.Step(hold_quiet.Torques(quiet)).ok());
+  }
+  EXPECT_GT(most_force, 100.0);  // the feet did carry the robot
+  const Vector &qa = asked.State().getQ(), &qq = quiet.State().getQ();
+  const Vector &ua = asked.State().getU(), &uq = quiet.State().getU();
+  for (int i = 0; i < qa.size(); ++i) ASSERT_EQ(qa[i], qq[i]) << "q " << i;
+  for (int i = 0; i < ua.size(); ++i) ASSERT_EQ(ua[i], uq[i]) << "u " << i;
+  // After the steps: the asked plant's answers are this state's (quiet answers for the first time).
+  auto expect_same_answers = [](const Plant& a, const Plant& b) {
+    for (int f = 0; f < a.NumFeet(); ++f) {
+      const ContactSample ca = a.FootContact(f), cb = b.FootContact(f);
+      EXPECT_EQ(ca.in_contact, cb.in_contact) << "foot " << f;
+      EXPECT_EQ(ca.penetration, cb.penetration) << "foot " << f;
+      EXPECT_EQ(ca.force_G, cb.force_G) << "foot " << f;
+    }
+    EXPECT_EQ(a.BaseRpy().roll, b.BaseRpy().roll);
+    EXPECT_EQ(a.BaseRpy().pitch, b.BaseRpy().pitch);
+    EXPECT_EQ(a.BaseRpy().yaw, b.BaseRpy().yaw);
+  };
+  expect_same_answers(asked, quiet);
+  // A state set from outside: the asked plant forgets; a third plant set the same way has never
+  // answered anything.
+  Plant fresh(Load(kHyq), PlantParams{});
+  const Transform X(Rotation(0.1, SimTK::XAxis), asked.BasePose().p());
+  const SpatialVec V = asked.BaseVelocity();
+  Vector q = asked.JointPositions();
+  for (int j = 0; j < q.size(); ++j) q[j] += 0.05;
+  const Vector qd = asked.JointVelocities();
+  for (Plant* p : {&asked, &fresh}) {
+    p->SetJointPositions(q);
+    p->SetJointVelocities(qd);
+    p->SetBasePose(X);
+    p->SetBaseVelocity(V);
+  }
+  expect_same_answers(asked, fresh);
+  EXPECT_GT(std::abs(asked.BaseRpy().roll - quiet.BaseRpy().roll), 0.05);
 }
 
 TEST(Dynamics, QueriesRejectWronglySizedArguments) {
