@@ -90,11 +90,23 @@ ReportContent LearnReportContent(const LearnResult& r, const std::vector<std::st
 
 bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
                  const ReportContent& content) {
-  if (!ReplayPagesAvailable() || !IsLeadProcess()) return false;  // MPI workers write nothing
+  return WriteReport(file, learner, RecordReportRun(learner, policy), content);
+}
+
+ReportRun RecordReportRun(const TrotLearner& learner, const TrotPolicy& policy) {
+  ReportRun run;
+  if (!ReplayPagesAvailable() || !IsLeadProcess()) return run;  // MPI workers write nothing
   const double duration = learner.options().validate > 0 ? learner.options().validate : 10.0;
-  ReplayRecorder replay(learner.model(), learner.plant(), duration);
-  const TrotSummary s = learner.ValidationRun(
-      policy, replay.Observer(), duration);
+  run.replay = std::make_unique<ReplayRecorder>(learner.model(), learner.plant(), duration);
+  run.summary = learner.ValidationRun(policy, run.replay->Observer(), duration);
+  return run;
+}
+
+bool WriteReport(const std::string& file, const TrotLearner& learner, ReportRun run,
+                 const ReportContent& content) {
+  if (!run.replay) return false;
+  ReplayRecorder& replay = *run.replay;
+  const TrotSummary& s = run.summary;
   std::string html = "<h2>" + HtmlEscape(content.title) + "</h2>";
   for (const auto& [caption, rows] : content.tables) html += FigureTable(caption, rows);
   if (!content.links.empty()) {

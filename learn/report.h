@@ -4,9 +4,11 @@
 // in the side panel. One self-contained file beside the PNGs.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "learn/replay.h"
 #include "learn/trot_learner.h"
 #include "lib/json.h"
 
@@ -24,6 +26,17 @@ struct ReportContent {
 /// a 10 s run when the learner's `validate` is 0) with `content` beside it. Returns false, writing
 /// nothing, when this build has no three.js (ReplayPagesAvailable()).
 bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
+                 const ReportContent& content);
+
+/// The same in two parts, so that a caller can record the run while it draws its plots (the
+/// recording runs on another thread, std::async): the recorded validation run (no recorder where
+/// WriteReport would write nothing), then the page of it.
+struct ReportRun {
+  std::unique_ptr<ReplayRecorder> replay;
+  TrotSummary summary;
+};
+ReportRun RecordReportRun(const TrotLearner& learner, const TrotPolicy& policy);
+bool WriteReport(const std::string& file, const TrotLearner& learner, ReportRun run,
                  const ReportContent& content);
 
 /// A learning run's content: its cost terms at the first and last update and the validation
