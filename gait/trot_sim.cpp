@@ -50,13 +50,15 @@ class TrotCsv {
   }
   void Row(const Plant& plant, const TrotController& ctrl, const TickSample& x) {
     const SimTK::SpatialVec V = plant.BaseVelocity();
-    const Vector& ta = plant.AppliedTorques();
     for (double v : {plant.Time(), x.X.p()[0], x.X.p()[1], x.X.p()[2], x.rpy.roll, x.rpy.pitch, x.rpy.yaw, V[1][0],
                      V[1][1], V[1][2], V[0][0], V[0][1], V[0][2]})
       rows_.Add(v);
-    for (int j = 0; j < x.q.size(); ++j) rows_.Add(x.q[j]);
-    for (int j = 0; j < x.qd.size(); ++j) rows_.Add(x.qd[j]);
-    for (int j = 0; j < ta.size(); ++j) rows_.Add(ta[j]);
+    // A trotting robot has joints: the data pointers (Vector's operator[] is an out-of-line call).
+    const int nj = plant.NumJoints();
+    for (const Vector* v : {&x.q, &x.qd, &plant.AppliedTorques()}) {
+      const double* d = &(*v)[0];
+      for (int j = 0; j < nj; ++j) rows_.Add(d[j]);
+    }
     for (int i = 0; i < kNumLegs; ++i) {
       rows_.Add(plant.FootContact(ctrl.LegSet().Foot(i)).normal_force);
       rows_.Add(int(ctrl.Diagnostics().contact[i]));
