@@ -156,11 +156,9 @@ const Vector& TrotController::Compute(const RobotMeasurement& m, const Plant& pl
   Eigen::VectorXd& kd = kd_;
   kp.setZero();
   kd.setZero();
-  // Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: the
-  // per-leg writes go through the data pointers of these owned (contiguous) vectors.
-  double* q_des_data = &q_des[0];
-  double* qd_des_data = &qd_des[0];
-  double* udot_data = &udot[0];
+  double* q_des_data = VectorData(q_des);
+  double* qd_des_data = VectorData(qd_des);
+  double* udot_data = VectorData(udot);
   for (int i = 0; i < kNumLegs; ++i) {
     const FootCommand& cmd = wcpg_.foot(i);
     const LegKinematics& leg = legs_.leg(i);

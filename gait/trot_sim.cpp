@@ -53,10 +53,9 @@ class TrotCsv {
     for (double v : {plant.Time(), x.X.p()[0], x.X.p()[1], x.X.p()[2], x.rpy.roll, x.rpy.pitch, x.rpy.yaw, V[1][0],
                      V[1][1], V[1][2], V[0][0], V[0][1], V[0][2]})
       rows_.Add(v);
-    // A trotting robot has joints: the data pointers (Vector's operator[] is an out-of-line call).
     const int nj = plant.NumJoints();
     for (const Vector* v : {&x.q, &x.qd, &plant.AppliedTorques()}) {
-      const double* d = &(*v)[0];
+      const double* d = VectorData(*v);
       for (int j = 0; j < nj; ++j) rows_.Add(d[j]);
     }
     for (int i = 0; i < kNumLegs; ++i) {
@@ -95,10 +94,9 @@ class TrotMetrics {
   }
 
   void Add(const Plant& plant, const TrotController& ctrl, const TickSample& x, TrotSummary* s) {
-    // A trotting robot has joints: the data pointers (Vector's operator[] is an out-of-line call).
-    const double* ta = &plant.AppliedTorques()[0];
-    const double* q = &x.q[0];
-    const double* qd = &x.qd[0];
+    const double* ta = VectorData(plant.AppliedTorques());
+    const double* q = VectorData(x.q);
+    const double* qd = VectorData(x.qd);
     s->max_roll = std::max(s->max_roll, std::abs(x.rpy.roll));
     for (int i = 0; i < kNumLegs; ++i)
       for (int c = 0; c < 3; ++c)

@@ -19,8 +19,8 @@ namespace gaitlab {
 /// x as printf's %g (6 significant digits) prints it, into [out, end) (32 bytes suffice); returns
 /// the end of the text. For 1e-5 <= |x| < 1e15 the six digits come from the integer nearest to
 /// y = |x| 10^(5 - X) (X the decimal exponent), which one double product gives to within 1e-9:
-/// it is the correctly rounded significand unless y lies within 1e-4 of a rounding tie. Those, and every other x, take the exact conversion
-/// (std::to_chars with precision 6, about three times the cost).
+/// it is the correctly rounded significand unless y lies within 1e-4 of a rounding tie. Those,
+/// and every other x, take the exact conversion (std::to_chars with precision 6, ~1.6x the time).
 inline char* FormatG6(char* out, char* end, double x) {
   // 10^i for i = -10 .. 16 (those below 1 inexact: only a misjudged exponent, caught below, or
   // an error of 1e-10 in y can follow).

@@ -42,12 +42,10 @@ class JointForces : public SimTK::Force::Custom::Implementation {
   }
   void calcForce(const SimTK::State& state, SimTK::Vector_<SpatialVec>&, SimTK::Vector_<Vec3>&,
                  Vector& mobilityForces) const override {
-    if (joints_.empty()) return;
-    // Through the data pointers: Vector's operator[] is an out-of-line, index-checked call.
-    const double* tau = &SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get()[0];
-    const double* q = &state.getQ()[0];
-    const double* u = &state.getU()[0];
-    double* mobility = &mobilityForces[0];
+    const double* tau = VectorData(SimTK::Value<Vector>::downcast(forces_.getDiscreteVariable(state, *index_)).get());
+    const double* q = VectorData(state.getQ());
+    const double* u = VectorData(state.getU());
+    double* mobility = VectorData(mobilityForces);
     for (size_t j = 0; j < joints_.size(); ++j) {
       const Joint& J = joints_[j];
       const double qj = q[J.q], uj = u[J.u];
@@ -216,6 +214,8 @@ Plant::Plant(std::shared_ptr<const RobotModel> model, const PlantParams& params)
     implicit_->samples.resize(NumFeet());
   }
   touch_time_.assign(NumFeet(), SimTK::NaN);
+  foot_samples_.resize(NumFeet());
+  foot_sampled_.assign(NumFeet(), 0);
   StateChanged();
 }
 
@@ -360,19 +360,16 @@ void Plant::SetBaseExternalForce(const Vec3& F_G) {
 StepResult Plant::Step(const Vector& tau) {
   Require(tau.size() == NumJoints(), [&] { return "Step: expected " + std::to_string(NumJoints()) + " torques"; });
   const int nj = NumJoints();
+  const double* t = VectorData(tau);
+  for (int j = 0; j < nj; ++j) {
+    if (!std::isfinite(t[j]))
+      return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
+  }
   saturated_joints_ = 0;
-  if (nj > 0) {  // (a passive body has none) through the data pointers: Vector's operator[] is
-                 // an out-of-line, index-checked call
-    const double* t = &tau[0];
-    for (int j = 0; j < nj; ++j) {
-      if (!std::isfinite(t[j]))
-        return {StepStatus::kDiverged, "non-finite torque commanded on joint '" + JointName(j) + "'"};
-    }
-    double* applied = &applied_tau_[0];
-    for (int j = 0; j < nj; ++j) {
-      applied[j] = std::clamp(t[j], -effort_[j], effort_[j]);
-      saturated_joints_ += applied[j] != t[j];
-    }
+  double* applied = VectorData(applied_tau_);
+  for (int j = 0; j < nj; ++j) {
+    applied[j] = std::clamp(t[j], -effort_[j], effort_[j]);
+    saturated_joints_ += applied[j] != t[j];
   }
   if (!integ_) return StepOwn();
   ForgetQueries();  // the step changes the state (and the anchors first)
@@ -615,10 +612,9 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
 }
 
 StepResult Plant::CheckFinite(const SimTK::State& s) const {
-  // Through the data pointers (Vector's operator[] is an out-of-line, index-checked call).
   const int nq = s.getNQ(), nu = s.getNU();
-  const double* q = nq > 0 ? &s.getQ()[0] : nullptr;
-  const double* u = nu > 0 ? &s.getU()[0] : nullptr;
+  const double* q = VectorData(s.getQ());
+  const double* u = VectorData(s.getU());
   for (int i = 0; i < nq; ++i)
     if (!std::isfinite(q[i])) return {StepStatus::kDiverged, "non-finite position at t = " + std::to_string(s.getTime()) + " s"};
   for (int i = 0; i < nu; ++i)
@@ -638,8 +634,7 @@ StepResult Plant::Run(const Vector& tau, double duration) {
 }
 
 int Plant::JointsInStop() const {
-  if (joint_forces_.empty()) return 0;
-  const double* q = &State().getQ()[0];  // (Vector's operator[] is an out-of-line call)
+  const double* q = VectorData(State().getQ());
   int n = 0;
   for (const JointForceSpec& J : joint_forces_) n += q[J.q] < J.lower || q[J.q] > J.upper;
   return n;
@@ -702,22 +697,17 @@ Vector Plant::JointVelocities() const {
   return u;
 }
 
-// Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: these
-// per-tick reads go through the data pointers (a Vector of its own, and the state's q and u, are
-// contiguous).
 void Plant::JointPositions(Vector* q) const {
   if (q->size() != NumJoints()) q->resize(NumJoints());
-  if (NumJoints() == 0) return;
-  const double* q_all = &State().getQ()[0];
-  double* out = &(*q)[0];
+  const double* q_all = VectorData(State().getQ());
+  double* out = VectorData(*q);
   for (int j = 0; j < NumJoints(); ++j) out[j] = q_all[joint_forces_[j].q];
 }
 
 void Plant::JointVelocities(Vector* qd) const {
   if (qd->size() != NumJoints()) qd->resize(NumJoints());
-  if (NumJoints() == 0) return;
-  const double* u_all = &State().getU()[0];
-  double* out = &(*qd)[0];
+  const double* u_all = VectorData(State().getU());
+  double* out = VectorData(*qd);
   for (int j = 0; j < NumJoints(); ++j) out[j] = u_all[joint_u_[j]];
 }
 
@@ -743,11 +733,6 @@ Matrix Plant::FootJacobian(int foot) const {
 
 ContactSample Plant::FootContact(int foot) const {
   Require(foot >= 0 && foot < NumFeet(), [&] { return "FootContact: no foot " + std::to_string(foot); });
-  if (int(foot_samples_.size()) != NumFeet()) {
-    foot_samples_.resize(NumFeet());
-    foot_sampled_.assign(NumFeet(), 0);
-    feet_sampled_ = 0;
-  }
   if (!foot_sampled_[foot]) {
     system_.realize(State(), Stage::Velocity);
     foot_samples_[foot] = contact_->Sample(State(), foot);

@@ -74,6 +74,11 @@ class Plant;
 /// The fall test of trot runs and plant benchmarks: the trunk below half its standing height
 /// (`standing_height`, m, base origin above the ground under it) or rolled or pitched beyond 1 rad.
 bool HasFallen(const Plant& plant, double standing_height);
+/// The elements of a SimTK Vector that owns them, or of a State's q or u (contiguous), or null
+/// for an empty one: per-tick loops read and write through these because SimTK's operator[] is
+/// an out-of-line, index-checked call in Debian's build.
+inline const double* VectorData(const SimTK::Vector& v) { return v.size() > 0 ? &v[0] : nullptr; }
+inline double* VectorData(SimTK::Vector& v) { return v.size() > 0 ? &v[0] : nullptr; }
 
 class Plant {
  public:

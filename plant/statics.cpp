@@ -62,9 +62,7 @@ void SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const st
   // Up to four stance feet the least-squares system and its decomposition live on the stack.
   using Matrix = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 12>;
   using Forces = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1>;
-  // Element access through SimTK's Vector operator[] is an out-of-line, index-checked call: the
-  // reads go through the data pointers of these owned (contiguous) vectors.
-  const double* t0 = &tau0[0];
+  const double* t0 = VectorData(tau0);
   Eigen::Matrix<double, 6, 1> target;
   for (int r = 0; r < 3; ++r) {
     target(r) = t0[r] + W_base[0][r];
@@ -80,14 +78,13 @@ void SolveStanceDynamics(const Plant& plant, const SimTK::Vector& udot, const st
   // Joint rows: tau = (M udot + h) - sum_i J_i^T f_i, the second term in one transpose pass.
   const int nj = plant.NumJoints();
   if (out->joint_torques.size() != nj) out->joint_torques.resize(nj);
-  if (nj == 0) return;  // a passive body
-  double* tau = &out->joint_torques[0];
+  double* tau = VectorData(out->joint_torques);
   if (feet.empty()) {
     for (int j = 0; j < nj; ++j) tau[j] = t0[plant.JointU(j)];
     return;
   }
   plant.FootForcesToGeneralized(out->foot_forces, &scratch->jtf);
-  const double* jtf = &scratch->jtf[0];
+  const double* jtf = VectorData(scratch->jtf);
   for (int j = 0; j < nj; ++j) {
     const int u = plant.JointU(j);
     tau[j] = t0[u] - jtf[u];
