@@ -1,13 +1,12 @@
 #include "learn/trot_learner.h"
 
-#include "gait/robot_defaults.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <sstream>
 
@@ -394,6 +393,13 @@ struct LearnRunState {
   std::map<int, Eigen::VectorXd> snapshots;
   double wall_before = 0;         // s spent in earlier sessions
   long rollouts_run = 0;          // this session's
+  // An update whose noiseless mean rollout was deferred to the next batch (RunUpdate): its row
+  // without the mean's cost, and the mean to evaluate. Checkpointed, so a resume runs it.
+  struct Pending {
+    LearningCurveRow row;
+    Eigen::VectorXd mean;
+  };
+  std::optional<Pending> pending;
 };
 
 namespace {
@@ -466,7 +472,7 @@ namespace {
 void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
   Json snaps = Json::object();
   for (const auto& [u, v] : st.snapshots) snaps[std::to_string(u)] = ToJson(v);
-  const Json ck{{"format", kCheckpointFormat},
+  Json ck{{"format", kCheckpointFormat},
                 {"version", 1},
                 {"config", config_},
                 {"initial_terms", ToJson(st.initial_terms)},
@@ -475,6 +481,14 @@ void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
                 {"curve", st.curve_json},
                 {"snapshots", snaps},
                 {"wall_time", wall_now}};
+  if (st.pending) {
+    Json row = RowToJson(st.pending->row);
+    row.erase("cost");
+    row.erase("mean_speed");
+    row.erase("cot");
+    row.erase("wall_time");
+    ck["pending"] = Json{{"row", row}, {"mean", ToJson(st.pending->mean)}};
+  }
   WriteFileAtomic(path_, ck.dump() + "\n");
 }
 
@@ -529,6 +543,19 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
     for (auto it = ck.at("snapshots").begin(); it != ck.at("snapshots").end(); ++it)
       st->snapshots[std::stoi(it.key())] = JsonToVector(*it, path_ + ": snapshots." + it.key());
     st->wall_before = ck.at("wall_time").get<double>();
+    if (ck.contains("pending")) {
+      const Json& row = ck.at("pending").at("row");
+      LearnRunState::Pending p;
+      p.row.update = row.at("update").get<int>();
+      p.row.best_rollout_cost = row.at("best_rollout_cost").get<double>();
+      p.row.effective_sample_size = row.at("effective_sample_size").get<double>();
+      p.row.stddev = row.at("stddev").get<double>();
+      p.row.failed_rollouts = row.at("failed_rollouts").get<int>();
+      p.mean = JsonToVector(ck.at("pending").at("mean"), path_ + ": pending.mean");
+      Require(p.row.update == static_cast<int>(st->curve_json.size()) && p.row.update + 1 == st->opt->update(),
+              path_ + ": damaged checkpoint (pending update " + std::to_string(p.row.update) + " out of order)");
+      st->pending = std::move(p);
+    }
     if (extends && static_cast<int>(st->curve_json.size()) - 1 == st->opt->update() && !st->opt->done()) {
       st->curve_json.pop_back();  // the finished run's last row: evaluated again with update `done`'s samples
       if (done % config_.at("learn").at("snapshot_every").get<int>() != 0) st->snapshots.erase(done);
@@ -553,28 +580,44 @@ void Archive(A& a, RolloutOutcome& r) {
 }
 }  // namespace
 
-LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnProgress* progress) const {
+std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int threads, bool may_defer,
+                                                    LearnProgress* progress) const {
   // One update: evaluates the pending samples and the current mean (noiseless) in one batch, then
   // hands the weighted costs to PI2 (after the last update, only the final mean is evaluated).
+  //
+  // The mean's rollout feeds only its learning-curve row (and, in update 0, the cost weights), not
+  // the next samples, so when the batch's rollouts fill every worker exactly (10 samples on 2
+  // threads) it is deferred to the next batch, which then runs it beside that update's own mean
+  // (12 on 2 threads): 5.5 rounds an update instead of 6. Nothing the learner computes changes;
+  // only when a row is complete does (one update later), so never with callbacks, which must see
+  // each row before the next update.
   EpisodicOptimizer& opt = *st->opt;
   const int u = opt.update();
   const bool last = opt.done();
   const std::vector<Pi2Sample> samples = last ? std::vector<Pi2Sample>{} : opt.Samples();
   const Eigen::VectorXd mean = opt.mean();
-  // Job 0 is the mean; job 1 + k * draws + j is draw j of sample k (learn.randomize_draws).
   const int draws = options_.randomize_draws;
-  const int n_jobs = 1 + static_cast<int>(samples.size()) * draws;
+  int fresh = st->pending ? 1 : 0;  // rollouts this batch runs besides the current mean
+  for (const Pi2Sample& s : samples) fresh += s.needs_evaluation ? draws : 0;
+  const int workers = (threads > 0 ? threads : HardwareThreads()) * ClusterSize();
+  const bool defer = may_defer && st->have_weights && !last && !st->pending && workers > 1 && fresh % workers == 0;
+  // Jobs: the pending update's mean, this update's mean (unless deferred), then draw j of sample
+  // k at first_sample + k * draws + j (learn.randomize_draws).
+  const int pending_job = st->pending ? 0 : -1;
+  const int mean_job = defer ? -1 : (st->pending ? 1 : 0);
+  const int first_sample = (st->pending ? 1 : 0) + (defer ? 0 : 1);
+  const int n_jobs = first_sample + static_cast<int>(samples.size()) * draws;
   // The batch spreads over threads and MPI ranks (lib/cluster.h); each rollout depends only on
   // (theta, seeds), so the results are the same wherever it ran.
   const std::vector<RolloutOutcome> outcomes = DistributedMap<RolloutOutcome>(
       n_jobs, threads,
       [&](int i) {
         RolloutOutcome r;
-        if (i == 0) {
-          r.terms = Rollout(mean, 0, TrotCostWeights{}, nullptr, &r.summary).raw;
+        if (i == pending_job || i == mean_job) {
+          r.terms = Rollout(i == pending_job ? st->pending->mean : mean, 0, TrotCostWeights{}, nullptr, &r.summary).raw;
           return r;
         }
-        const int k = (i - 1) / draws, j = (i - 1) % draws;
+        const int k = (i - first_sample) / draws, j = (i - first_sample) % draws;
         if (!samples[k].needs_evaluation) return r;
         r.terms = Rollout(samples[k].theta, StartSeed(u, k), TrotCostWeights{}, nullptr, &r.summary,
                           DisturbanceSeed(u, k, j))
@@ -586,8 +629,8 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
       });
   st->rollouts_run += n_jobs;
   if (!st->have_weights) {
-    Require(!outcomes[0].terms.fell, [&] {
-      const TrotSummary& s0 = outcomes[0].summary;
+    Require(!outcomes[mean_job].terms.fell, [&] {
+      const TrotSummary& s0 = outcomes[mean_job].summary;
       // A rollout fails by falling or by its plant step failing (TrotCostTerms::fell, trot_cost.cpp).
       const std::string why = s0.status != StepStatus::kOk
                                   ? std::string(StepStatusName(s0.status)) + ": " + s0.message
@@ -595,7 +638,7 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
       return "the initial policy fails at " + Fmt("%.2f", options_.speed) + " m/s (" + why +
              "); start from another policy (--params) or another speed";
     });
-    st->initial_terms = outcomes[0].terms;
+    st->initial_terms = outcomes[mean_job].terms;
     st->weights = TrotCostWeights::Normalised(st->initial_terms, options_.fall_penalty);
     st->have_weights = true;
   }
@@ -605,11 +648,21 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
     if (t.fell && !TermsMeasurable(outcomes[i].summary, options_.settle)) CopyMeasuredTerms(st->initial_terms, &t);
     return WeighCost(t, st->weights);
   };
+  // A row's mean figures, from the mean's job.
+  auto complete = [&](LearningCurveRow* row, int job) {
+    row->cost = weigh(job);
+    row->mean_speed = outcomes[job].summary.mean_speed;
+    row->cot = outcomes[job].summary.cot;
+  };
+  std::vector<LearningCurveRow> rows;
+  if (st->pending) {
+    rows.push_back(st->pending->row);
+    complete(&rows.back(), pending_job);
+    st->pending.reset();
+  }
   LearningCurveRow row;
   row.update = u;
-  row.cost = weigh(0);
-  row.mean_speed = outcomes[0].summary.mean_speed;
-  row.cot = outcomes[0].summary.cot;
+  if (!defer) complete(&row, mean_job);
   if (!last) {
     std::vector<Pi2RolloutCost> costs(samples.size());
     for (size_t k = 0; k < samples.size(); ++k) {
@@ -618,7 +671,7 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
       double total = 0, wcpg = 0;
       bool fell = false;
       for (int j = 0; j < draws; ++j) {
-        const TrotCost c = weigh(1 + static_cast<int>(k) * draws + j);
+        const TrotCost c = weigh(first_sample + static_cast<int>(k) * draws + j);
         total += c.total;
         wcpg += c.wcpg;
         fell = fell || c.raw.fell;
@@ -632,8 +685,12 @@ LearningCurveRow TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnPro
     row.effective_sample_size = sum.effective_sample_size;
     row.stddev = sum.stddev;
   }
+  if (defer)
+    st->pending = LearnRunState::Pending{row, mean};
+  else
+    rows.push_back(row);
   if (u % options_.snapshot_every == 0 || last) st->snapshots[u] = mean;
-  return row;
+  return rows;
 }
 
 TrotSummary TrotLearner::ValidationRun(const TrotPolicy& policy, const TrotObserver& observer, double duration) const {
@@ -687,14 +744,20 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   const int n_updates = options_.updates;
   std::unique_ptr<LearnProgress> progress;
   if (show_progress) progress = std::make_unique<LearnProgress>(options_.speed, n_updates, st.opt->update());
+  const bool may_defer = options_.callbacks.empty();
   while (static_cast<int>(st.curve_json.size()) <= n_updates && !result.stopped) {
-    LearningCurveRow row = RunUpdate(&st, threads, progress.get());
-    row.wall_time = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    st.curve_json.push_back(RowToJson(row));
-    store.Write(st, row.wall_time);
-    if (progress) progress->UpdateDone(row, st.curve_json.front().at("cost").at("total").get<double>());
-    for (const LearnCallback& callback : options_.callbacks)
-      if (callback && callback(row) == LearnCallbackReturn::kStop) result.stopped = true;
+    std::vector<LearningCurveRow> rows = RunUpdate(&st, threads, may_defer, progress.get());
+    const double wall = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    for (LearningCurveRow& row : rows) {
+      row.wall_time = wall;
+      st.curve_json.push_back(RowToJson(row));
+    }
+    store.Write(st, wall);
+    for (const LearningCurveRow& row : rows) {
+      if (progress) progress->UpdateDone(row, st.curve_json.front().at("cost").at("total").get<double>());
+      for (const LearnCallback& callback : options_.callbacks)
+        if (callback && callback(row) == LearnCallbackReturn::kStop) result.stopped = true;
+    }
   }
   if (progress) progress->Finish();
 

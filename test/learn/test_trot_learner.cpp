@@ -5,10 +5,13 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -567,6 +570,57 @@ TEST(TrotLearner, ACheckpointWithoutANewerOptionResumesAtItsDefault) {
   ASSERT_EQ(resumed.curve.size(), whole.curve.size());
   EXPECT_EQ(resumed.curve.back().cost.total, whole.curve.back().cost.total);
   EXPECT_EQ(learner.space().ToVector(resumed.policy), learner.space().ToVector(whole.policy));
+}
+
+// With every worker busy on the samples (3 fresh samples on 3 threads) an update's noiseless
+// mean waits for the next batch: the checkpoint then carries it as pending. Neither the run nor a
+// resume from that checkpoint (on one thread, which never defers) changes by a bit: every row
+// equals the one-thread run's, and a run whose pending mean was not re-evaluated would lack a row.
+TEST(TrotLearner, AMeanDeferredToTheNextBatchIsCheckpointedAndResumedExactly) {
+  const LearnOptions o = SmokeOptions();
+  const TrotLearner learner(Hyq(), PlantParams{}, TrotParams{}, HyqPolicy(1.0), o);
+  const LearnResult one = learner.Run(TempDir("defer_one"), false, 1, false);
+  const std::string dir = TempDir("defer_three");
+  // Copies the first checkpoint that holds a deferred mean while the run writes them.
+  std::atomic<bool> done{false};
+  std::string pending_checkpoint;
+  std::thread watcher([&] {
+    while (!done && pending_checkpoint.empty()) {
+      std::string text;
+      try {
+        text = ReadFile(dir + "/checkpoint.json");
+      } catch (const Error&) {
+      }
+      if (text.find("\"pending\"") != std::string::npos) pending_checkpoint = text;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  const LearnResult three = learner.Run(dir, false, 3, false);
+  done = true;
+  watcher.join();
+  ASSERT_EQ(three.curve.size(), one.curve.size());
+  for (size_t i = 0; i < one.curve.size(); ++i) {
+    EXPECT_EQ(three.curve[i].update, static_cast<int>(i));
+    EXPECT_EQ(three.curve[i].cost.total, one.curve[i].cost.total) << i;
+    EXPECT_EQ(three.curve[i].mean_speed, one.curve[i].mean_speed) << i;
+    EXPECT_EQ(three.curve[i].best_rollout_cost, one.curve[i].best_rollout_cost) << i;
+  }
+  EXPECT_EQ(learner.space().ToVector(three.policy), learner.space().ToVector(one.policy));
+  EXPECT_FALSE(Json::parse(ReadFile(dir + "/checkpoint.json")).contains("pending"));  // the last flushes
+
+  ASSERT_FALSE(pending_checkpoint.empty()) << "no update deferred its mean on 3 threads";
+  const Json ck = Json::parse(pending_checkpoint);
+  const int pending = ck.at("pending").at("row").at("update").get<int>();
+  EXPECT_EQ(pending, static_cast<int>(ck.at("curve").size()));  // the rows before it are complete
+  EXPECT_FALSE(ck.at("pending").at("row").contains("cost"));
+  const std::string cut = TempDir("defer_cut");
+  std::filesystem::create_directories(cut);
+  WriteFileAtomic(cut + "/checkpoint.json", pending_checkpoint);
+  const LearnResult resumed = learner.Run(cut, true, 1, false);
+  EXPECT_EQ(resumed.resumed_from, pending + 1);
+  ASSERT_EQ(resumed.curve.size(), one.curve.size());
+  for (size_t i = 0; i < one.curve.size(); ++i) EXPECT_EQ(resumed.curve[i].cost.total, one.curve[i].cost.total) << i;
+  EXPECT_EQ(learner.space().ToVector(resumed.policy), learner.space().ToVector(one.policy));
 }
 
 // The whole pipeline, small: cost decreases; a run stopped after update 1 and resumed with one
