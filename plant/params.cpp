@@ -109,6 +109,7 @@ bool SimParams::IsValid(std::string* why) const {
   if (!(inertia_refresh >= 0 && inertia_refresh <= 10)) return Fail(why, "sim.inertia_refresh must be in [0, 10] s");
   if (touchdown_substeps < 1 || touchdown_substeps > 64) return Fail(why, "sim.touchdown_substeps must be in [1, 64]");
   if (!(touchdown_time >= 0 && touchdown_time <= 1)) return Fail(why, "sim.touchdown_time must be in [0, 1] s");
+  if (anchor_updates < 1 || anchor_updates > 1000) return Fail(why, "sim.anchor_updates must be in [1, 1000]");
   return true;
 }
 

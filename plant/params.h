@@ -151,6 +151,7 @@ struct SimParams {
   double inertia_refresh = 0.01;
   int touchdown_substeps = 2;
   double touchdown_time = 0.005;
+  int anchor_updates = 1;
   double gravity = 9.81;
   template <class V>
   void VisitFields(V& v) {
@@ -170,11 +171,22 @@ struct SimParams {
     v("touchdown_substeps", touchdown_substeps,
       "implicit_contact only: steps per control tick while a foot touches down (the Hertz impact; plant.h)");
     v("touchdown_time", touchdown_time, "s, how long after a foot's first contact its ticks count as touch-down");
+    v("anchor_updates", anchor_updates,
+      "error-controlled integrators: friction-anchor updates per control tick (the fixed-step one updates them every "
+      "step); 20 makes rk3's sliding converge (plant.h)");
     v("gravity", gravity, "m/s^2, gravity magnitude along -z");
   }
   bool IsValid(std::string* why) const;
   bool IsFixedStep() const;
 };
+
+/// Anchor updates per 1 ms tick at which an error-controlled integrator's sliding has converged:
+/// `gaitlab bench --compare`'s reference (test ContactSlide.*). rk3's trot-pattern stance slip
+/// (mean over 5 s) with 1 / 2 / 10 / 20 / 50 / 100 updates: ANYmal B 55.5 / 35.3 / 20.9 / 20.3 /
+/// 19.7 / 20.5 mm, Solo12 98.2 / 11.7 (20 and 50), HyQ 2.70 / 2.85 (20, 50 and 100); the fixed-step
+/// plant converges to the same as its step shrinks (0.1 ms: 20.3, 12.0, 2.66 mm; ANYmal B at
+/// 0.05 ms 19.6), so the ±0.5 mm left on ANYmal B is the statistic's own spread.
+constexpr int kReferenceAnchorUpdates = 20;
 
 /// All plant parameters together.
 struct PlantParams {

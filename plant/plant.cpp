@@ -374,23 +374,30 @@ StepResult Plant::Step(const Vector& tau) {
   if (!integ_) return StepOwn();
   ForgetQueries();  // the step changes the state (and the anchors first)
   try {
-    SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
-    system_.realize(s, Stage::Velocity);
-    contact_->UpdateAnchors(s);
-    SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
-    if (integ_ready_) {
-      integ_->reinitialize(Stage::Dynamics, false);
-    } else {
-      integ_->initialize(state_);
-      integ_ready_ = true;
-    }
-    const double t_end = integ_->getTime() + params_.sim.control_period;
-    while (integ_->getTime() < t_end - 1e-12) {
-      integ_->stepTo(t_end);
-      if (integ_->isSimulationOver())
-        return {StepStatus::kIntegratorFailed,
-                std::string("integrator stopped: ") +
-                    SimTK::Integrator::getTerminationReasonString(integ_->getTerminationReason())};
+    // The tick in sim.anchor_updates intervals, the anchors updated before each: the force law
+    // holds an anchor fixed over an interval, so a sliding foot drags it only at their ends.
+    const double t0 = integ_ready_ ? integ_->getTime() : state_.getTime();
+    const int intervals = params_.sim.anchor_updates;
+    for (int k = 1; k <= intervals; ++k) {
+      SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
+      system_.realize(s, Stage::Velocity);
+      contact_->UpdateAnchors(s);
+      if (k == 1) SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
+      if (integ_ready_) {
+        integ_->reinitialize(Stage::Dynamics, false);
+      } else {
+        integ_->initialize(state_);
+        integ_ready_ = true;
+      }
+      const double t_end = k == intervals ? t0 + params_.sim.control_period
+                                          : t0 + params_.sim.control_period * k / intervals;
+      while (integ_->getTime() < t_end - 1e-12) {
+        integ_->stepTo(t_end);
+        if (integ_->isSimulationOver())
+          return {StepStatus::kIntegratorFailed,
+                  std::string("integrator stopped: ") +
+                      SimTK::Integrator::getTerminationReasonString(integ_->getTerminationReason())};
+      }
     }
   } catch (const std::exception& e) {
     return {StepStatus::kIntegratorFailed, std::string("integrator failed at t = ") +

@@ -42,7 +42,12 @@
 //
 // Use "rkm" (Runge-Kutta-Merson, error-controlled, sim.accuracy) for reference solutions;
 // "cpodes" restarts at every torque change and is slow under 1 kHz control. The Simbody
-// integrators are stepped through SimTK::Integrator.
+// integrators are stepped through SimTK::Integrator, in sim.anchor_updates intervals per tick
+// with the friction anchors updated before each: the force law holds an anchor fixed over an
+// interval, so at one update per tick a light foot's slip crosses the anchor's transition speed
+// between two updates and it keeps sliding (ANYmal B's trot pattern on rk3: 55.5 mm mean stance
+// slip at 1 update, 20.3 at 20, where the fixed-step plant at 0.1 ms steps gives the same; see
+// kReferenceAnchorUpdates). The fixed-step plant updates them every step.
 #pragma once
 
 #include <memory>

@@ -71,7 +71,8 @@ void RegisterBench(CLI::App& root) {
                 "at 0.5 ms)");
   cmd->add_option("--compare", args->integrators,
                   "also run the plant cases with these integrators (comma list of " + IntegratorNames(",") +
-                      "), and/or 'mujoco': the same URDF in MuJoCo under the same trot pattern at 1 ms")
+                      "; error-controlled ones update the friction anchors 20 times a tick, where their sliding "
+                      "has converged), and/or 'mujoco': the same URDF in MuJoCo under the same trot pattern at 1 ms")
       ->delimiter(',');
   cmd->callback([args] {
     auto model = args->LoadModel();
@@ -180,17 +181,24 @@ void RegisterBench(CLI::App& root) {
     for (const std::string& name : integrators) {  // validated above
       PlantParams p = explicit_params;
       p.sim.integrator = name;
+      // A reference: an error-controlled integrator's anchors are updated often enough for the
+      // sliding to converge (kReferenceAnchorUpdates), unless --set chose otherwise.
+      if (!p.sim.IsFixedStep() && p.sim.anchor_updates == SimParams{}.anchor_updates)
+        p.sim.anchor_updates = kReferenceAnchorUpdates;
       const BenchFigures stand = BenchStand(model, p, args->duration);
       const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
       Json j;
       j["integrator"] = name;
+      j["anchor_updates"] = p.sim.anchor_updates;
       j["stand_rtf"] = stand.rtf;
       j["trot_pattern_rtf"] = trot.rtf;
       j["trot_pattern"] = ToJson(trot);
       alts.push_back(j);
       if (!args->json)
-        std::printf("%-13s %-20s stand_rtf %6.2f  trot_pattern_rtf %6.2f  evals/tick %4.2f  slip max %.2f mean %.2f mm%s\n",
-                    "compare", name.c_str(), stand.rtf, trot.rtf, trot.evals_per_tick, 1e3 * trot.max_stance_slip,
+        std::printf("%-13s %-20s anchors %dx/tick  stand_rtf %6.2f  trot_pattern_rtf %6.2f  evals/tick %4.2f  slip max "
+                    "%.2f mean %.2f mm%s\n",
+                    "compare", name.c_str(), p.sim.anchor_updates, stand.rtf, trot.rtf, trot.evals_per_tick,
+                    1e3 * trot.max_stance_slip,
                     1e3 * trot.mean_stance_slip, trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
     }
     if (!alts.empty()) out["alternatives"] = alts;

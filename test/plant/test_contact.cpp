@@ -347,6 +347,62 @@ TEST(ContactSlope, SledSlidesAboveTheFrictionAngleWithCoulombAcceleration) {
   EXPECT_GT(r.creep, 0.5 * 0.5 * a_expected * 0.8 * 0.8);  // well on its way down
 }
 
+struct Slide {
+  double distance = 0;  // m, of the centre of mass
+  double path = 0;      // m, its path length (the integral of |v| over the ticks)
+  double final_speed = 0;
+};
+Slide SledSlide(const PlantParams& p, double v0, double press, double duration) {
+  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p);
+  plant.SetBaseExternalForce(Vec3(0, 0, -press));
+  plant.PlaceOnGround(0.0);
+  SettleAtStaticEquilibrium(plant);
+  const Vec3 start = plant.CenterOfMass();
+  plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(v0, 0, 0)));
+  Slide out;
+  const int ticks = int(std::lround(duration / p.sim.control_period));
+  for (int k = 0; k < ticks; ++k) {
+    EXPECT_TRUE(plant.Step(Vector(0)).ok());
+    out.path += std::abs(plant.BaseVelocity()[1][0]) * p.sim.control_period;
+  }
+  out.distance = plant.CenterOfMass()[0] - start[0];
+  out.final_speed = std::abs(plant.BaseVelocity()[1][0]);
+  return out;
+}
+
+// A 10 kg sled pressed onto flat ground with 2000 N more than its weight, released in static
+// equilibrium and launched at v0 = 1 m/s, decelerates at mu F_n / m = 168 m/s^2: it stops after
+// between v0^2 / (2 a_s) (static friction all the way, 2.4 mm) and v0^2 / (2 a_d) = 3.0 mm plus the
+// anchor springs' stretch in each direction (2 mu_s stick_length = 2 mm). Its slip crosses the
+// anchor's transition speed (1 cm/s) in 0.06 ms, far less than a tick: an error-controlled
+// integrator that moves the anchors only at the ends of each 1 ms tick misses that window and the
+// contact slides back and forth for good; with sim.anchor_updates = kReferenceAnchorUpdates per
+// tick it sticks, as the fixed-step plant (anchors updated every step) does.
+TEST(ContactSlide, APressedSledStopsAndSticksWhenTheAnchorsKeepUpWithItsSlip) {
+  const ContactParams c;
+  const double v0 = 1.0, press = 2000.0, g = kGravity + press / 10.0;
+  const double shortest = v0 * v0 / (2 * c.static_friction * g);
+  const double longest = v0 * v0 / (2 * c.dynamic_friction * g) + 2 * c.static_friction * c.stick_length;
+  PlantParams rk3 = test_util::PlantParamsUnderTest();
+  rk3.sim.integrator = "rk3";
+  rk3.sim.step = 0.5e-3;
+  const Slide lagging = SledSlide(rk3, v0, press, 0.3);
+  rk3.sim.anchor_updates = kReferenceAnchorUpdates;
+  const Slide kept_up = SledSlide(rk3, v0, press, 0.3);
+  const Slide fixed_step = SledSlide(test_util::PlantParamsUnderTest(), v0, press, 0.3);
+  const char* names[] = {"rk3, anchors once per tick", "rk3, anchors 20 per tick", "fixed-step plant"};
+  int i = 0;
+  for (const Slide* r : {&lagging, &kept_up, &fixed_step})
+    std::printf("[measured] %s: stopped after %.3f mm (path %.3f mm), speed at 0.3 s %.1e m/s\n", names[i++],
+                1e3 * r->distance, 1e3 * r->path, r->final_speed);
+  EXPECT_GT(lagging.final_speed, 1e-3);  // why the reference needs the option
+  for (const Slide* r : {&kept_up, &fixed_step}) {
+    EXPECT_LT(r->final_speed, 1e-6);
+    EXPECT_GT(r->distance, shortest);
+    EXPECT_LT(r->distance, longest);
+  }
+}
+
 // The `slope` scenario on the same sled reports the sticking regime ...
 // RunSlope releases the sample in static equilibrium (SettleAtStaticEquilibrium).
 TEST(ContactSlope, SlopeScenarioReportsStickingBelowTheFrictionAngle) {
