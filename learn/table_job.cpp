@@ -56,7 +56,7 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
     start = warm_path;
   } else if (lower) {
     // The learner's own first check, made here first: the noiseless rollout of the initial policy
-    // (TrotLearner::RunUpdate's job 0). Deterministic, so a resumed table decides the same.
+    // (the mean rollout of TrotLearner::RunUpdate's update 0). Deterministic, so a resumed table decides the same.
     const TrotLearner probe(model, plant, trot, initial, lo);
     TrotSummary s0;
     const TrotCost c0 = probe.Rollout(probe.space().ToVector(initial), 0, TrotCostWeights{}, nullptr, &s0);

@@ -473,14 +473,14 @@ void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
   Json snaps = Json::object();
   for (const auto& [u, v] : st.snapshots) snaps[std::to_string(u)] = ToJson(v);
   Json ck{{"format", kCheckpointFormat},
-                {"version", 1},
-                {"config", config_},
-                {"initial_terms", ToJson(st.initial_terms)},
-                {"weights", ToJson(st.weights)},
-                {"optimizer", st.opt->ToJson()},
-                {"curve", st.curve_json},
-                {"snapshots", snaps},
-                {"wall_time", wall_now}};
+          {"version", 1},
+          {"config", config_},
+          {"initial_terms", ToJson(st.initial_terms)},
+          {"weights", ToJson(st.weights)},
+          {"optimizer", st.opt->ToJson()},
+          {"curve", st.curve_json},
+          {"snapshots", snaps},
+          {"wall_time", wall_now}};
   if (st.pending) {
     Json row = RowToJson(st.pending->row);
     row.erase("cost");
@@ -599,7 +599,10 @@ std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int thre
   const int draws = options_.randomize_draws;
   int fresh = st->pending ? 1 : 0;  // rollouts this batch runs besides the current mean
   for (const Pi2Sample& s : samples) fresh += s.needs_evaluation ? draws : 0;
-  const int workers = (threads > 0 ? threads : HardwareThreads()) * ClusterSize();
+  // Every rank must decide alike: across ranks only an explicit thread count is known to all
+  // (threads = 0 is each machine's own core count), so there it never defers.
+  const int per_rank = threads > 0 ? threads : (ClusterSize() > 1 ? 0 : HardwareThreads());
+  const int workers = per_rank * ClusterSize();
   const bool defer = may_defer && st->have_weights && !last && !st->pending && workers > 1 && fresh % workers == 0;
   // Jobs: the pending update's mean, this update's mean (unless deferred), then draw j of sample
   // k at first_sample + k * draws + j (learn.randomize_draws).
