@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <future>
+#include <memory>
 
 #include "learn/replay.h"
 #include "lib/cluster.h"
@@ -88,10 +90,13 @@ ReportContent LearnReportContent(const LearnResult& r, const std::vector<std::st
   return c;
 }
 
-bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
-                 const ReportContent& content) {
-  return WriteReport(file, learner, RecordReportRun(learner, policy), content);
-}
+namespace {
+
+// The report's validation run, recorded (no recorder where the page would not be written).
+struct ReportRun {
+  std::unique_ptr<ReplayRecorder> replay;
+  TrotSummary summary;
+};
 
 ReportRun RecordReportRun(const TrotLearner& learner, const TrotPolicy& policy) {
   ReportRun run;
@@ -102,8 +107,8 @@ ReportRun RecordReportRun(const TrotLearner& learner, const TrotPolicy& policy) 
   return run;
 }
 
-bool WriteReport(const std::string& file, const TrotLearner& learner, ReportRun run,
-                 const ReportContent& content) {
+bool WriteRecordedReport(const std::string& file, const TrotLearner& learner, ReportRun run,
+                         const ReportContent& content) {
   if (!run.replay) return false;
   ReplayRecorder& replay = *run.replay;
   const TrotSummary& s = run.summary;
@@ -129,6 +134,22 @@ bool WriteReport(const std::string& file, const TrotLearner& learner, ReportRun 
   replay.SetReport(html);
   replay.Write(file);
   return true;
+}
+
+}  // namespace
+
+bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
+                 const ReportContent& content) {
+  return WriteRecordedReport(file, learner, RecordReportRun(learner, policy), content);
+}
+
+bool WriteLearnRun(const std::string& dir, const TrotLearner& learner, const LearnResult& r,
+                   const std::string& robot_name, const std::string& title, std::vector<std::string>* pngs) {
+  std::future<ReportRun> recording =
+      std::async(std::launch::async, [&learner, &r] { return RecordReportRun(learner, r.policy); });
+  const std::vector<std::string> written = WriteLearnOutputs(dir, r, learner.space(), learner.options(), robot_name);
+  if (pngs) *pngs = written;
+  return WriteRecordedReport(dir + "/report.html", learner, recording.get(), LearnReportContent(r, written, title));
 }
 
 }  // namespace gaitlab

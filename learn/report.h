@@ -4,11 +4,9 @@
 // in the side panel. One self-contained file beside the PNGs.
 #pragma once
 
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "learn/replay.h"
 #include "learn/trot_learner.h"
 #include "lib/json.h"
 
@@ -28,16 +26,13 @@ struct ReportContent {
 bool WriteReport(const std::string& file, const TrotLearner& learner, const TrotPolicy& policy,
                  const ReportContent& content);
 
-/// The same in two parts, so that a caller can record the run while it draws its plots (the
-/// recording runs on another thread, std::async): the recorded validation run (no recorder where
-/// WriteReport would write nothing), then the page of it.
-struct ReportRun {
-  std::unique_ptr<ReplayRecorder> replay;
-  TrotSummary summary;
-};
-ReportRun RecordReportRun(const TrotLearner& learner, const TrotPolicy& policy);
-bool WriteReport(const std::string& file, const TrotLearner& learner, ReportRun run,
-                 const ReportContent& content);
+/// A learning run's files in `dir`: WriteLearnOutputs (policy, curves, learn.json, plots), then
+/// `dir`/report.html of the learned policy with LearnReportContent under `title`; the report's
+/// validation run records on a second thread while the plots are drawn. Returns whether the
+/// report was written (as WriteReport) and, in *pngs where given, the plots written.
+bool WriteLearnRun(const std::string& dir, const TrotLearner& learner, const LearnResult& r,
+                   const std::string& robot_name, const std::string& title,
+                   std::vector<std::string>* pngs = nullptr);
 
 /// A learning run's content: its cost terms at the first and last update and the validation
 /// figures of the learned and the initial policy, with the run's PNGs.

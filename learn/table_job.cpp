@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <future>
 #include <cstdio>
 
 #include "learn/gait_table.h"
@@ -73,12 +72,7 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
   // The one call of the learner (constructor, Run, outputs).
   const TrotLearner learner(model, plant, trot, initial, lo);
   const LearnResult r = learner.Run(dir, resume, o.threads, o.progress);
-  // The report's validation run records on a second thread while the plots are drawn.
-  std::future<ReportRun> recording =
-      std::async(std::launch::async, [&learner, &r] { return RecordReportRun(learner, r.policy); });
-  const auto pngs = WriteLearnOutputs(dir, r, learner.space(), lo, model->name);
-  WriteReport(dir + "/report.html", learner, recording.get(),
-              LearnReportContent(r, pngs, model->name + " learning at " + FormatNumber(v, 3) + " m/s"));
+  WriteLearnRun(dir, learner, r, model->name, model->name + " learning at " + FormatNumber(v, 3) + " m/s");
 
   TableSpeedRecord rec;
   rec.speed = v;

@@ -580,8 +580,7 @@ void Archive(A& a, RolloutOutcome& r) {
 }
 }  // namespace
 
-std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int threads, bool may_defer,
-                                                    LearnProgress* progress) const {
+std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int threads, LearnProgress* progress) const {
   // One update: evaluates the pending samples and the current mean (noiseless) in one batch, then
   // hands the weighted costs to PI2 (after the last update, only the final mean is evaluated).
   //
@@ -603,7 +602,7 @@ std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int thre
   // (threads = 0 is each machine's own core count), so there it never defers.
   const int per_rank = threads > 0 ? threads : (ClusterSize() > 1 ? 0 : HardwareThreads());
   const int workers = per_rank * ClusterSize();
-  const bool defer = may_defer && st->have_weights && !last && !st->pending && workers > 1 && fresh % workers == 0;
+  const bool defer = options_.callbacks.empty() && st->have_weights && !last && !st->pending && workers > 1 && fresh % workers == 0;
   // Jobs: the pending update's mean, this update's mean (unless deferred), then draw j of sample
   // k at first_sample + k * draws + j (learn.randomize_draws).
   const int pending_job = st->pending ? 0 : -1;
@@ -747,9 +746,8 @@ LearnResult TrotLearner::Run(const std::string& out_dir, bool resume, int thread
   const int n_updates = options_.updates;
   std::unique_ptr<LearnProgress> progress;
   if (show_progress) progress = std::make_unique<LearnProgress>(options_.speed, n_updates, st.opt->update());
-  const bool may_defer = options_.callbacks.empty();
   while (static_cast<int>(st.curve_json.size()) <= n_updates && !result.stopped) {
-    std::vector<LearningCurveRow> rows = RunUpdate(&st, threads, may_defer, progress.get());
+    std::vector<LearningCurveRow> rows = RunUpdate(&st, threads, progress.get());
     const double wall = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     for (LearningCurveRow& row : rows) {
       row.wall_time = wall;

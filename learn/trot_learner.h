@@ -238,9 +238,8 @@ class TrotLearner {
 
  private:
   // One batch and update; returns the learning-curve rows it completed (none, its own, or the one
-  // it deferred the batch before and its own). `may_defer`: the update's mean may wait a batch.
-  std::vector<LearningCurveRow> RunUpdate(LearnRunState* state, int threads, bool may_defer,
-                                          LearnProgress* progress) const;
+  // it deferred the batch before and its own).
+  std::vector<LearningCurveRow> RunUpdate(LearnRunState* state, int threads, LearnProgress* progress) const;
   void Validate(int threads, LearnResult* result) const;
 
   std::shared_ptr<const RobotModel> model_;

@@ -378,11 +378,12 @@ StepResult Plant::Step(const Vector& tau) {
     // holds an anchor fixed over an interval, so a sliding foot drags it only at their ends.
     const double t0 = integ_ready_ ? integ_->getTime() : state_.getTime();
     const int intervals = params_.sim.anchor_updates;
+    SimTK::State& start = integ_ready_ ? integ_->updAdvancedState() : state_;
+    SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(start, tau_index_)).upd() = applied_tau_;
     for (int k = 1; k <= intervals; ++k) {
       SimTK::State& s = integ_ready_ ? integ_->updAdvancedState() : state_;
       system_.realize(s, Stage::Velocity);
       contact_->UpdateAnchors(s);
-      if (k == 1) SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
       if (integ_ready_) {
         integ_->reinitialize(Stage::Dynamics, false);
       } else {

@@ -1,6 +1,5 @@
 // gaitlab learn: PI2 learns the WCPG and GAIN parameters of the trot at one speed.
 #include <cstdio>
-#include <future>
 #include <limits>
 #include <memory>
 
@@ -67,13 +66,9 @@ void RegisterLearn(CLI::App& root) {
     const PlantParams params = args->LoadParams(&set, defaults.plant);
     TrotLearner learner(model, params, trot, initial, learn);
     const LearnResult r = learner.Run(args->out, args->resume, args->threads, !args->quiet);
-    // The report's validation run records on a second thread while the plots are drawn.
-    std::future<ReportRun> recording =
-        std::async(std::launch::async, [&learner, &r] { return RecordReportRun(learner, r.policy); });
-    const auto pngs = WriteLearnOutputs(args->out, r, learner.space(), learn, model->name);
-    const bool report = WriteReport(args->out + "/report.html", learner, recording.get(),
-                                    LearnReportContent(r, pngs, model->name + " learning at " +
-                                                                    FormatNumber(learn.speed, 3) + " m/s"));
+    std::vector<std::string> pngs;
+    const bool report = WriteLearnRun(args->out, learner, r, model->name,
+                                      model->name + " learning at " + FormatNumber(learn.speed, 3) + " m/s", &pngs);
     const TrotCost& c0 = r.curve.front().cost;
     const TrotCost& c1 = r.curve.back().cost;
     Json j{{"out", args->out},
