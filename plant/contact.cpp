@@ -117,6 +117,27 @@ void FootContactForce::ResetAnchors(SimTK::State& state) const {
   for (ContactAnchor& a : UpdAnchors(state)) a = ContactAnchor();
 }
 
+bool FootContactForce::AnySliding(const SimTK::State& state) const {
+  for (const ContactAnchor& a : Anchors(state))
+    if (a.active && a.sliding) return true;
+  return false;
+}
+
+namespace {
+
+// Whether the slip, taken linear in time from v0 (at the last update) to v1 (now), passed through
+// a least speed below `v` strictly inside the interval: slowing at first, speeding up by the end.
+// A slip that starts below `v` and grows (a contact breaking away) does not count.
+bool SlowedBelowWithin(const Vec3& v0, const Vec3& v1, double v) {
+  const Vec3 dv = v1 - v0;
+  const double dd = ~dv * dv;
+  if (dd <= 0) return false;
+  const double s = -(~v0 * dv) / dd;
+  return s > 0 && s < 1 && (v0 + s * dv).norm() < v;
+}
+
+}  // namespace
+
 void FootContactForce::UpdateAnchors(SimTK::State& state, const std::vector<ContactSample>* samples) const {
   // No allocation on this per-step path: sphere i is sampled (which reads only anchor i) before
   // anchor i changes.
@@ -143,13 +164,16 @@ void FootContactForce::UpdateAnchors(SimTK::State& state, const std::vector<Cont
     Vec3 stretch = p_surface - a.p_GA;
     stretch -= (~n_G * stretch) * n_G;
     const double elastic = stretch.norm() / p_.stick_length;  // |k_t s| / F_n
-    if (a.sliding && slip < p_.transition_velocity) a.sliding = false;
+    if (a.sliding && (slip < p_.transition_velocity ||
+                      (p_.stick_on_reversal && SlowedBelowWithin(a.slip_G, c.slip_velocity_G, p_.transition_velocity))))
+      a.sliding = false;
     else if (!a.sliding && elastic > p_.static_friction) a.sliding = true;
     if (a.sliding) {
       // Drag the anchor to mu_d * stick_length behind the contact point, against the slip
       // (or along the spring if the slip is tiny).
       Vec3 dir = slip > 1e-12 ? Vec3(c.slip_velocity_G / slip) : (elastic > 0 ? Vec3(stretch / stretch.norm()) : Vec3(0));
       a.p_GA = p_surface - p_.dynamic_friction * p_.stick_length * dir;
+      a.slip_G = c.slip_velocity_G;
     }
   }
 }

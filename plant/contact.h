@@ -14,7 +14,12 @@
 // intervals (every control tick) the anchors are updated: a sticking contact whose spring
 // exceeds mu_s F_n starts sliding, and a sliding contact has its anchor dragged to
 // mu_d * stick_length behind the contact point, against the slip direction; a sliding contact
-// whose slip speed falls below transition_velocity sticks again.  Unlike a regularised
+// whose slip speed falls below transition_velocity sticks again. With contact.stick_on_reversal
+// that is also looked for between updates: taking the slip linear in time from the last update's
+// velocity to this one's, a slip that passed through a least speed below transition_velocity
+// inside the interval (it slowed, reversed and sped up again) sticks too. At one update per 1 ms
+// the light shank of ANYmal B or Solo12 otherwise reverses its slip every tick, its anchor
+// jumping from one side to the other, and never sticks (±0.2 m/s and ±90 N at 1 ms, plant.h).  Unlike a regularised
 // Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and the tangential
 // stiffness is bounded. The damping terms (normal 1.5 c k d^1.5, tangential c_t) are what limits
 // an explicit step: on a light shank an explicit 1 ms step goes unstable at touch-down, so the
@@ -34,6 +39,7 @@ struct ContactAnchor {
   bool active = false;   ///< the sphere touched the ground at the last update
   bool sliding = false;  ///< sliding (mu_d) rather than sticking (mu_s)
   SimTK::Vec3 p_GA{0};   ///< anchor point on the ground surface, in G (m)
+  SimTK::Vec3 slip_G{0};  ///< m/s, the slip velocity at the last update that left it sliding, in G
 };
 
 /// What the contact model says about one sphere in a given state.
@@ -78,6 +84,8 @@ class FootContactForce : public SimTK::Force::Custom::Implementation {
   void UpdateAnchors(SimTK::State& state, const std::vector<ContactSample>* samples = nullptr) const;
   /// Sets the anchor of sphere i (e.g. to start a contact pre-loaded at static equilibrium).
   void SetAnchor(SimTK::State& state, int i, const ContactAnchor& anchor) const { UpdAnchors(state)[i] = anchor; }
+  /// Whether some sphere's anchor is sliding (as the last update left it).
+  bool AnySliding(const SimTK::State& state) const;
   /// Resets every anchor (no contact history).
   void ResetAnchors(SimTK::State& state) const;
 

@@ -108,6 +108,7 @@ bool SimParams::IsValid(std::string* why) const {
   if (!NonNegative(gravity)) return Fail(why, "sim.gravity must be >= 0");
   if (!(inertia_refresh >= 0 && inertia_refresh <= 10)) return Fail(why, "sim.inertia_refresh must be in [0, 10] s");
   if (touchdown_substeps < 1 || touchdown_substeps > 64) return Fail(why, "sim.touchdown_substeps must be in [1, 64]");
+  if (sliding_substeps < 1 || sliding_substeps > 64) return Fail(why, "sim.sliding_substeps must be in [1, 64]");
   if (!(touchdown_time >= 0 && touchdown_time <= 1)) return Fail(why, "sim.touchdown_time must be in [0, 1] s");
   if (anchor_updates < 1 || anchor_updates > 1000) return Fail(why, "sim.anchor_updates must be in [1, 1000]");
   return true;

@@ -40,6 +40,7 @@ struct ContactParams {
   double transition_velocity = 0.01;
   double stick_length = 1.0e-3;
   double tangential_time = 1.0e-3;
+  bool stick_on_reversal = false;
 
   template <class V>
   void VisitFields(V& v) {
@@ -54,6 +55,10 @@ struct ContactParams {
     v("stick_length", stick_length,
       "m, elastic anchor compliance: tangential stiffness = F_n / stick_length (full friction at mu * stick_length)");
     v("tangential_time", tangential_time, "s, tangential damping / stiffness ratio");
+    v("stick_on_reversal", stick_on_reversal,
+      "a sliding contact also sticks again when its slip, taken linear between two anchor updates, fell below "
+      "transition_velocity within the interval (it reversed), not only when the slip at an update is below it "
+      "(contact.h; off: the shipped tables' plant)");
   }
   bool IsValid(std::string* why) const;
 };
@@ -150,6 +155,7 @@ struct SimParams {
   bool implicit_contact = true;
   double inertia_refresh = 0.01;
   int touchdown_substeps = 2;
+  int sliding_substeps = 1;
   double touchdown_time = 0.005;
   int anchor_updates = 1;
   double gravity = 9.81;
@@ -170,6 +176,8 @@ struct SimParams {
       "(a foot that touches down recomputes it at once)");
     v("touchdown_substeps", touchdown_substeps,
       "implicit_contact only: steps per control tick while a foot touches down (the Hertz impact; plant.h)");
+    v("sliding_substeps", sliding_substeps,
+      "implicit_contact only: steps per control tick while a foot's anchor slides (plant.h; 1: none)");
     v("touchdown_time", touchdown_time, "s, how long after a foot's first contact its ticks count as touch-down");
     v("anchor_updates", anchor_updates,
       "error-controlled integrators: friction-anchor updates per control tick (the fixed-step one updates them every "

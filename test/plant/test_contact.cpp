@@ -390,17 +390,79 @@ TEST(ContactSlide, APressedSledStopsAndSticksWhenTheAnchorsKeepUpWithItsSlip) {
   rk3.sim.anchor_updates = kReferenceAnchorUpdates;
   const Slide kept_up = SledSlide(rk3, v0, press, 0.3);
   const Slide fixed_step = SledSlide(test_util::PlantParamsUnderTest(), v0, press, 0.3);
-  const char* names[] = {"rk3, anchors once per tick", "rk3, anchors 20 per tick", "fixed-step plant"};
+  // Once per tick again, but the reversal between two updates counts as the slip passing below
+  // the transition speed (contact.stick_on_reversal).
+  rk3.sim.anchor_updates = 1;
+  rk3.contact.stick_on_reversal = true;
+  const Slide reversal = SledSlide(rk3, v0, press, 0.3);
+  const char* names[] = {"rk3, anchors once per tick", "rk3, anchors 20 per tick", "fixed-step plant",
+                         "rk3, once per tick, stick on reversal"};
   int i = 0;
-  for (const Slide* r : {&lagging, &kept_up, &fixed_step})
+  for (const Slide* r : {&lagging, &kept_up, &fixed_step, &reversal})
     std::printf("[measured] %s: stopped after %.3f mm (path %.3f mm), speed at 0.3 s %.1e m/s\n", names[i++],
                 1e3 * r->distance, 1e3 * r->path, r->final_speed);
   EXPECT_GT(lagging.final_speed, 1e-3);  // why the reference needs the option
-  for (const Slide* r : {&kept_up, &fixed_step}) {
+  for (const Slide* r : {&kept_up, &fixed_step, &reversal}) {
     EXPECT_LT(r->final_speed, 1e-6);
     EXPECT_GT(r->distance, shortest);
     EXPECT_LT(r->distance, longest);
   }
+}
+
+// sim.sliding_substeps: the implicit 1 ms plant (the default) takes that many steps in a tick
+// that starts with an anchor sliding and one otherwise (touch-down ticks are not split here). The
+// pressed sled of the test above slides for its first ~6 ms (v0 / 168 m/s^2) and then sticks, with
+// contact.stick_on_reversal; without it the anchors, updated every 1/3 ms, still miss the 0.06 ms
+// in which the slip is below the transition speed, and the sled slides back and forth for good
+// (the single 1 ms step catches it in its implicit solve: plant.h).
+struct SplitTicks {
+  int split = 0, single = 0, last_split = -1;
+  double final_speed = 0;
+};
+SplitTicks SledTicks(const PlantParams& p, int ticks) {
+  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p);
+  plant.SetBaseExternalForce(Vec3(0, 0, -2000.0));
+  plant.PlaceOnGround(0.0);
+  SettleAtStaticEquilibrium(plant);
+  plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(1.0, 0, 0)));
+  const int n = p.sim.sliding_substeps;
+  SplitTicks out;
+  for (int k = 0; k < ticks; ++k) {
+    const long before = plant.NumSteps();
+    EXPECT_TRUE(plant.Step(Vector(0)).ok());
+    const long steps = plant.NumSteps() - before;
+    EXPECT_TRUE(steps == 1 || steps == n) << "tick " << k << ": " << steps << " steps";
+    if (steps == n && n > 1) {
+      ++out.split;
+      out.last_split = k;
+    } else {
+      ++out.single;
+    }
+  }
+  out.final_speed = std::abs(plant.BaseVelocity()[1][0]);
+  return out;
+}
+
+TEST(ContactSlide, TicksThatStartSlidingAreSplitIntoTheSlidingSubsteps) {
+  PlantParams p;
+  ASSERT_TRUE(p.sim.implicit_contact && p.sim.IsFixedStep());
+  p.sim.touchdown_substeps = 1;
+  p.sim.sliding_substeps = 3;
+  p.contact.stick_on_reversal = true;
+  const SplitTicks r = SledTicks(p, 100);
+  std::printf("[measured] stick on reversal: %d ticks split in 3 (the last at tick %d), %d single; speed %.1e m/s\n",
+              r.split, r.last_split, r.single, r.final_speed);
+  EXPECT_GE(r.split, 2);        // launched sliding: split from the tick after the first update
+  EXPECT_LE(r.last_split, 20);  // stopped within the Coulomb time (6 ms) and a few ticks of ringing
+  EXPECT_LT(r.final_speed, 1e-6);
+  p.contact.stick_on_reversal = false;
+  const SplitTicks chatter = SledTicks(p, 100);
+  std::printf("[measured] without: %d ticks split, speed %.1e m/s\n", chatter.split, chatter.final_speed);
+  EXPECT_GT(chatter.split, 90);
+  EXPECT_GT(chatter.final_speed, 1e-3);
+  p.sim.sliding_substeps = 1;  // and by default every tick is one step
+  const SplitTicks plain = SledTicks(p, 100);
+  EXPECT_EQ(plain.single, 100);
 }
 
 // The `slope` scenario on the same sled reports the sticking regime ...
