@@ -418,10 +418,13 @@ StepResult Plant::StepOwn() {
   SimTK::Value<Vector>::updDowncast(forces_.updDiscreteVariable(s, tau_index_)).upd() = applied_tau_;
   int n = std::max(1, int(std::llround(params_.sim.control_period / params_.sim.step)));
   try {
-    if (implicit_ && params_.sim.sliding_substeps > 1 && contact_->AnySliding(s)) {
-      n *= params_.sim.sliding_substeps;
-    } else if (implicit_ && params_.sim.touchdown_substeps > 1 && TouchingDown()) {
-      n *= params_.sim.touchdown_substeps;
+    if (implicit_) {
+      // The finer of the two splits that apply. TouchingDown also keeps each foot's touch time,
+      // so it is asked every tick.
+      int split = 1;
+      if (params_.sim.touchdown_substeps > 1 && TouchingDown()) split = params_.sim.touchdown_substeps;
+      if (params_.sim.sliding_substeps > split && contact_->AnySliding(s)) split = params_.sim.sliding_substeps;
+      n *= split;
     }
     const double h = params_.sim.control_period / n;
     for (int i = 0; i < n; ++i) {
