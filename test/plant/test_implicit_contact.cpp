@@ -45,12 +45,16 @@ TEST(ImplicitContact, OneMillisecondTrotPatternIsStableOnHyqWhereExplicitIsNot) 
 }
 
 // The stance slip of HyQ's trot pattern against rk3 (error-controlled, accuracy 1e-3) with the
-// same contact model: the mean within 0.5 mm, the largest within 1.5 mm (figures in the README).
+// same contact model and its anchors updated often enough for the sliding to converge
+// (kReferenceAnchorUpdates): the mean within 0.5 mm, the largest within 1.5 mm. Over 20 s, where
+// the references agree (ANYmal B: rk3 and the 0.1 ms plant within 0.11 mm; over 5 s a touch-down
+// bounce more or less moves the mean by ~1 mm); figures in the README.
 TEST(ImplicitContact, TrotPatternStanceSlipIsNearTheRk3Reference) {
   PlantParams rk3;
   rk3.sim.integrator = "rk3";
-  const BenchFigures ref = BenchTrotPattern(test_util::Hyq(), rk3, 5.0);
-  const BenchFigures b = BenchTrotPattern(test_util::Hyq(), Implicit1ms(), 5.0);
+  rk3.sim.anchor_updates = kReferenceAnchorUpdates;
+  const BenchFigures ref = BenchTrotPattern(test_util::Hyq(), rk3, 20.0);
+  const BenchFigures b = BenchTrotPattern(test_util::Hyq(), Implicit1ms(), 20.0);
   ASSERT_TRUE(ref.status.ok() && b.status.ok());
   std::printf("[measured] stance slip max/mean: implicit 1 ms %.2f/%.2f mm, rk3 %.2f/%.2f mm\n", 1e3 * b.max_stance_slip,
               1e3 * b.mean_stance_slip, 1e3 * ref.max_stance_slip, 1e3 * ref.mean_stance_slip);
