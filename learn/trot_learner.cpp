@@ -35,16 +35,31 @@ std::string Fmt(const char* format, double x) {
   return buf;
 }
 
-Json RowToJson(const LearningCurveRow& r) {
+// A row's update and sample statistics: all of it but its mean rollout's figures and wall time
+// (what a checkpoint's pending row holds, RunUpdate).
+Json SampleFieldsToJson(const LearningCurveRow& r) {
   return Json{{"update", r.update},
-              {"cost", ToJson(r.cost)},
-              {"mean_speed", r.mean_speed},
-              {"cot", std::isfinite(r.cot) ? Json(r.cot) : Json(nullptr)},
               {"best_rollout_cost", r.best_rollout_cost},
               {"effective_sample_size", r.effective_sample_size},
               {"stddev", r.stddev},
-              {"failed_rollouts", r.failed_rollouts},
-              {"wall_time", r.wall_time}};
+              {"failed_rollouts", r.failed_rollouts}};
+}
+
+void SampleFieldsFromJson(const Json& j, LearningCurveRow* r) {
+  r->update = j.at("update").get<int>();
+  r->best_rollout_cost = j.at("best_rollout_cost").get<double>();
+  r->effective_sample_size = j.at("effective_sample_size").get<double>();
+  r->stddev = j.at("stddev").get<double>();
+  r->failed_rollouts = j.at("failed_rollouts").get<int>();
+}
+
+Json RowToJson(const LearningCurveRow& r) {
+  Json j = SampleFieldsToJson(r);
+  j["cost"] = ToJson(r.cost);
+  j["mean_speed"] = r.mean_speed;
+  j["cot"] = std::isfinite(r.cot) ? Json(r.cot) : Json(nullptr);
+  j["wall_time"] = r.wall_time;
+  return j;
 }
 
 TrotCostTerms TermsFromJson(const Json& j) {
@@ -62,14 +77,10 @@ TrotCostTerms TermsFromJson(const Json& j) {
 
 LearningCurveRow RowFromJson(const Json& j, const TrotCostWeights& w) {
   LearningCurveRow r;
-  r.update = j.at("update").get<int>();
+  SampleFieldsFromJson(j, &r);
   r.cost = WeighCost(TermsFromJson(j.at("cost").at("raw")), w);
   r.mean_speed = j.at("mean_speed").get<double>();
   r.cot = j.at("cot").is_null() ? SimTK::Infinity : j.at("cot").get<double>();
-  r.best_rollout_cost = j.at("best_rollout_cost").get<double>();
-  r.effective_sample_size = j.at("effective_sample_size").get<double>();
-  r.stddev = j.at("stddev").get<double>();
-  r.failed_rollouts = j.at("failed_rollouts").get<int>();
   r.wall_time = j.at("wall_time").get<double>();
   return r;
 }
@@ -482,12 +493,7 @@ void CheckpointStore::Write(const LearnRunState& st, double wall_now) const {
           {"snapshots", snaps},
           {"wall_time", wall_now}};
   if (st.pending) {
-    Json row = RowToJson(st.pending->row);
-    row.erase("cost");
-    row.erase("mean_speed");
-    row.erase("cot");
-    row.erase("wall_time");
-    ck["pending"] = Json{{"row", row}, {"mean", ToJson(st.pending->mean)}};
+    ck["pending"] = Json{{"row", SampleFieldsToJson(st.pending->row)}, {"mean", ToJson(st.pending->mean)}};
   }
   WriteFileAtomic(path_, ck.dump() + "\n");
 }
@@ -544,13 +550,8 @@ bool CheckpointStore::Load(bool resume, LearnRunState* st) const {
       st->snapshots[std::stoi(it.key())] = JsonToVector(*it, path_ + ": snapshots." + it.key());
     st->wall_before = ck.at("wall_time").get<double>();
     if (ck.contains("pending")) {
-      const Json& row = ck.at("pending").at("row");
       LearnRunState::Pending p;
-      p.row.update = row.at("update").get<int>();
-      p.row.best_rollout_cost = row.at("best_rollout_cost").get<double>();
-      p.row.effective_sample_size = row.at("effective_sample_size").get<double>();
-      p.row.stddev = row.at("stddev").get<double>();
-      p.row.failed_rollouts = row.at("failed_rollouts").get<int>();
+      SampleFieldsFromJson(ck.at("pending").at("row"), &p.row);
       p.mean = JsonToVector(ck.at("pending").at("mean"), path_ + ": pending.mean");
       Require(p.row.update == static_cast<int>(st->curve_json.size()) && p.row.update + 1 == st->opt->update(),
               path_ + ": damaged checkpoint (pending update " + std::to_string(p.row.update) + " out of order)");
@@ -602,7 +603,8 @@ std::vector<LearningCurveRow> TrotLearner::RunUpdate(LearnRunState* st, int thre
   // (threads = 0 is each machine's own core count), so there it never defers.
   const int per_rank = threads > 0 ? threads : (ClusterSize() > 1 ? 0 : HardwareThreads());
   const int workers = per_rank * ClusterSize();
-  const bool defer = options_.callbacks.empty() && st->have_weights && !last && !st->pending && workers > 1 && fresh % workers == 0;
+  const bool defer = options_.callbacks.empty() && st->have_weights && !last && !st->pending && workers > 1 &&
+                     fresh % workers == 0;
   // Jobs: the pending update's mean, this update's mean (unless deferred), then draw j of sample
   // k at first_sample + k * draws + j (learn.randomize_draws).
   const int pending_job = st->pending ? 0 : -1;

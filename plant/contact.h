@@ -19,9 +19,9 @@
 // velocity to this one's, a slip that passed through a least speed below transition_velocity
 // inside the interval (it slowed, reversed and sped up again) sticks too. At one update per 1 ms
 // the light shank of ANYmal B or Solo12 otherwise reverses its slip every tick, its anchor
-// jumping from one side to the other, and never sticks (±0.2 m/s and ±90 N at 1 ms, plant.h).  Unlike a regularised
-// Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and the tangential
-// stiffness is bounded. The damping terms (normal 1.5 c k d^1.5, tangential c_t) are what limits
+// jumping from one side to the other, and never sticks (±0.2 m/s and ±90 N at 1 ms, plant.h).
+// Unlike a regularised Coulomb law (mu F_n / v_t stiffness), a sticking foot does not creep, and
+// the tangential stiffness is bounded. The damping terms (normal 1.5 c k d^1.5, tangential c_t) are what limits
 // an explicit step: on a light shank an explicit 1 ms step goes unstable at touch-down, so the
 // plant integrates them linearly implicitly (plant.h, ContactSample::normal_damping).
 #pragma once

@@ -159,7 +159,8 @@ void RegisterBench(CLI::App& root) {
       rows.push_back(j);
       if (!args->json)
         std::printf("%-14s %-20s step %.2g ms  stand_rtf %6.2f  trot_pattern_rtf %6.2f  closed_loop_rtf %6.2f  "
-                    "evals/tick %4.2f  slip max %.2f mean %.2f mm (%d stances)  trot %.2f m/s: err %.1f%% CoT %.3f roll %.3f%s\n",
+                    "evals/tick %4.2f  slip max %.2f mean %.2f mm (%d stances)  trot %.2f m/s: err %.1f%% CoT %.3f "
+                    "roll %.3f%s\n",
                     c.name.c_str(), c.params.sim.integrator.c_str(), 1e3 * c.params.sim.step, Median(c.stand),
                     Median(c.pattern), Median(c.loop), b.evals_per_tick, 1e3 * b.max_stance_slip,
                     1e3 * b.mean_stance_slip, b.stance_phases, speed, 100 * s.speed_error, s.cot, s.max_roll,
@@ -198,7 +199,8 @@ void RegisterBench(CLI::App& root) {
         std::printf("%-13s %-20s anchors %dx/tick  stand_rtf %6.2f  trot_pattern_rtf %6.2f  evals/tick %4.2f  slip max "
                     "%.2f mean %.2f mm (%d stances)%s\n",
                     "compare", name.c_str(), p.sim.anchor_updates, stand.rtf, trot.rtf, trot.evals_per_tick,
-                    1e3 * trot.max_stance_slip, 1e3 * trot.mean_stance_slip, trot.stance_phases, trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
+                    1e3 * trot.max_stance_slip, 1e3 * trot.mean_stance_slip, trot.stance_phases,
+                    trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
     }
     if (!alts.empty()) out["alternatives"] = alts;
 #ifdef GAITLAB_HAVE_MUJOCO

@@ -6,6 +6,7 @@
 // radii written in the inline URDFs, E*, mu, g): never from what the plant printed.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <vector>
 
@@ -352,11 +353,19 @@ struct Slide {
   double path = 0;      // m, its path length (the integral of |v| over the ticks)
   double final_speed = 0;
 };
+// The 10 kg sled pressed onto flat ground with `press` N more than its weight, at rest in static
+// equilibrium.
+std::unique_ptr<Plant> PressedSled(const PlantParams& p, double press) {
+  auto plant = std::make_unique<Plant>(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p);
+  plant->SetBaseExternalForce(Vec3(0, 0, -press));
+  plant->PlaceOnGround(0.0);
+  SettleAtStaticEquilibrium(*plant);
+  return plant;
+}
+
 Slide SledSlide(const PlantParams& p, double v0, double press, double duration) {
-  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p);
-  plant.SetBaseExternalForce(Vec3(0, 0, -press));
-  plant.PlaceOnGround(0.0);
-  SettleAtStaticEquilibrium(plant);
+  const std::unique_ptr<Plant> sled = PressedSled(p, press);
+  Plant& plant = *sled;
   const Vec3 start = plant.CenterOfMass();
   plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(v0, 0, 0)));
   Slide out;
@@ -420,10 +429,8 @@ struct SplitTicks {
   double final_speed = 0;
 };
 SplitTicks SledTicks(const PlantParams& p, int ticks) {
-  Plant plant(test_util::Model(test_util::SledUrdf(10.0, 0.15, 0.10, 0.02, 0.0), "sled"), p);
-  plant.SetBaseExternalForce(Vec3(0, 0, -2000.0));
-  plant.PlaceOnGround(0.0);
-  SettleAtStaticEquilibrium(plant);
+  const std::unique_ptr<Plant> sled = PressedSled(p, 2000.0);
+  Plant& plant = *sled;
   plant.SetBaseVelocity(SimTK::SpatialVec(Vec3(0), Vec3(1.0, 0, 0)));
   const int n = p.sim.sliding_substeps;
   SplitTicks out;
