@@ -1,9 +1,11 @@
 #include "plant/bench.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "lib/error.h"
 #include "plant/scenarios.h"
 
 namespace gaitlab {
@@ -146,6 +148,31 @@ BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const Pla
   return Loop("trot_pattern", plant, duration, [&](const Plant& p) {
     return pattern.Torques(p.Time(), p.JointPositions(), p.JointVelocities());
   });
+}
+
+SlipSpread BenchSlipSpread(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
+                           int runs, double spread, double frequency, double lift) {
+  Require(runs >= 1, "BenchSlipSpread: runs must be >= 1");
+  Require(std::isfinite(spread) && spread >= 0 && spread < 1, "BenchSlipSpread: spread must be in [0, 1)");
+  SlipSpread out;
+  double sum = 0;
+  for (int k = 0; k < runs; ++k) {
+    const double factor = runs == 1 ? 1.0 : 1.0 + spread * (double(k) / (runs - 1) - 0.5);
+    PlantParams p = params;
+    p.contact.static_friction *= factor;
+    p.contact.dynamic_friction *= factor;
+    out.factors.push_back(factor);
+    out.runs.push_back(BenchTrotPattern(model, p, duration, frequency, lift));
+    const double m = out.runs.back().mean_stance_slip;
+    out.min = k == 0 ? m : std::min(out.min, m);
+    out.max = k == 0 ? m : std::max(out.max, m);
+    sum += m;
+  }
+  out.mean = sum / runs;
+  double ss = 0;
+  for (const BenchFigures& b : out.runs) ss += (b.mean_stance_slip - out.mean) * (b.mean_stance_slip - out.mean);
+  out.sd = runs > 1 ? std::sqrt(ss / (runs - 1)) : 0.0;
+  return out;
 }
 
 }  // namespace gaitlab

@@ -46,4 +46,20 @@ TrotPattern MakeTrotPattern(Plant& plant, double frequency = 2.0, double lift = 
 BenchFigures BenchTrotPattern(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
                               double frequency = 2.0, double lift = 0.08);
 
+/// The trot pattern's mean stance slip against the spread it has of its own. It is a mean over
+/// stances of a motion that a tiny change moves: on a robot whose feet slide, a 0.05% change of
+/// the friction coefficients moves it by tenths of a millimetre (ANYmal B over 20 s), far more
+/// than the change itself accounts for. So a slip difference between two integrations is read
+/// against this spread: the pattern run `runs` times with both friction coefficients scaled by
+/// factors spread evenly over [1 - spread / 2, 1 + spread / 2] (for odd `runs` the middle run
+/// is the unscaled one).
+struct SlipSpread {
+  std::vector<double> factors;     ///< the friction scale of each run
+  std::vector<BenchFigures> runs;  ///< each run's figures
+  double mean = 0, sd = 0;         ///< m, of the runs' mean stance slips (sd: sample, n - 1)
+  double min = 0, max = 0;         ///< m, the least and largest of them
+};
+SlipSpread BenchSlipSpread(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration,
+                           int runs, double spread = 1e-3, double frequency = 2.0, double lift = 0.08);
+
 }  // namespace gaitlab

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gait/robot_defaults.h"
@@ -52,6 +53,7 @@ void RegisterBench(CLI::App& root) {
     double duration = 5.0;
     double speed = -1;
     int repeats = 5;
+    int slip_runs = 1;
     bool given_only = false;
     std::vector<std::string> integrators;
   };
@@ -66,6 +68,11 @@ void RegisterBench(CLI::App& root) {
       ->check(CLI::Range(0.0, 3.0));
   cmd->add_option("--repeats", args->repeats, "runs of every case (interleaved); medians are printed")
       ->capture_default_str()->check(CLI::Range(1, 100));
+  cmd->add_option("--slip-runs", args->slip_runs,
+                  "also run the trot pattern this many times per configuration (and --compare integrator) with "
+                  "the friction coefficients scaled over +-0.05%, and print the spread of its mean stance slip "
+                  "(plant/bench.h SlipSpread): the resolution a slip difference is read against")
+      ->capture_default_str()->check(CLI::Range(1, 101));
   cmd->add_flag("--given-only", args->given_only,
                 "only the given configuration (no explicit_0.5ms row: the previous default, explicit contact "
                 "at 0.5 ms)");
@@ -179,6 +186,8 @@ void RegisterBench(CLI::App& root) {
                     ratio["closed_loop"].get<double>());
     }
     Json alts = Json::array();
+    std::vector<std::pair<std::string, PlantParams>> spread_cases;  // what --slip-runs runs
+    for (const Case& c : cases) spread_cases.emplace_back(c.name, c.params);
     for (const std::string& name : integrators) {  // validated above
       PlantParams p = explicit_params;
       p.sim.integrator = name;
@@ -186,6 +195,7 @@ void RegisterBench(CLI::App& root) {
       // sliding to converge (kReferenceAnchorUpdates), unless --set chose otherwise.
       if (!p.sim.IsFixedStep() && p.sim.anchor_updates == SimParams{}.anchor_updates)
         p.sim.anchor_updates = kReferenceAnchorUpdates;
+      spread_cases.emplace_back(name, p);
       const BenchFigures stand = BenchStand(model, p, args->duration);
       const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
       Json j;
@@ -203,6 +213,29 @@ void RegisterBench(CLI::App& root) {
                     trot.status.ok() ? "" : ("  " + trot.status.message).c_str());
     }
     if (!alts.empty()) out["alternatives"] = alts;
+    if (args->slip_runs > 1) {
+      constexpr double kSpread = 1e-3;  // friction coefficients over +-0.05%
+      Json spreads = Json::array();
+      for (const auto& [name, p] : spread_cases) {
+        const SlipSpread sp = BenchSlipSpread(model, p, args->duration, args->slip_runs, kSpread);
+        Json slips = Json::array(), stances = Json::array();
+        bool failed = false;
+        for (const BenchFigures& b : sp.runs) {
+          slips.push_back(b.mean_stance_slip);
+          stances.push_back(b.stance_phases);
+          failed = failed || !b.status.ok() || b.fell;
+        }
+        spreads.push_back({{"name", name}, {"friction_scale", sp.factors}, {"mean_stance_slip_runs", slips},
+                           {"stance_phases_runs", stances}, {"mean", sp.mean}, {"sd", sp.sd}, {"min", sp.min},
+                           {"max", sp.max}, {"failed_or_fell", failed}});
+        if (!args->json)
+          std::printf("slip spread   %-20s mean stance slip %.3f mm, sd %.3f (%.3f-%.3f) over %d runs, friction "
+                      "+-%.2g%%%s\n",
+                      name.c_str(), 1e3 * sp.mean, 1e3 * sp.sd, 1e3 * sp.min, 1e3 * sp.max, args->slip_runs,
+                      50 * kSpread, failed ? "  (A RUN FAILED OR FELL)" : "");
+      }
+      out["slip_spread"] = spreads;
+    }
 #ifdef GAITLAB_HAVE_MUJOCO
     if (mujoco) {
       const double step = 1e-3;

@@ -56,6 +56,21 @@ for case in ('stand', 'trot_pattern'):
 assert imp['closed_loop']['status'] == 'ok' and not imp['closed_loop']['fell'], imp['closed_loop']\""
 done
 
+# --slip-runs: the trot pattern per configuration (and --compare integrator) with the friction
+# scaled over +-0.05%; the middle of an odd count is the unscaled pattern the row reports
+check "bench --slip-runs 3: spread rows, the middle run the given pattern" bash -c "'$G' bench --duration 0.6 --repeats 1 --given-only --slip-runs 3 --compare rk3 --json |
+  python3 -c \"
+import json,sys,statistics; d=json.load(sys.stdin); sp = d['slip_spread']
+assert [s['name'] for s in sp] == ['given', 'rk3'], sp
+for s, ref in zip(sp, (d['configurations'][0]['trot_pattern'], d['alternatives'][0]['trot_pattern'])):
+    f = s['friction_scale']
+    assert len(f) == 3 and f[1] == 1 and abs(f[0] - 0.9995) < 1e-15 and abs(f[2] - 1.0005) < 1e-15, s
+    r = s['mean_stance_slip_runs']
+    assert r[1] == ref['mean_stance_slip'] and s['stance_phases_runs'][1] == ref['stance_phases'], (s, ref)
+    assert abs(s['mean'] - statistics.mean(r)) < 1e-15 and abs(s['sd'] - statistics.stdev(r)) < 1e-12, s
+    assert s['min'] == min(r) and s['max'] == max(r) and not s['failed_or_fell'], s\""
+expect_error "bench --slip-runs 0" "slip-runs" "$G" bench --duration 0.1 --repeats 1 --slip-runs 0
+
 # the text form names the cases and the ratio
 check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'given / explicit_0.5ms' '$T/b.txt'"
 expect_error "bench --compare with an unknown integrator" "no_such_integrator" "$G" bench --duration 0.1 --repeats 1 --compare no_such_integrator

@@ -5,6 +5,7 @@
 // explicit 0.5 ms step: ctest's "Explicit05ms." tests.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -60,6 +61,45 @@ TEST(ImplicitContact, TrotPatternStanceSlipIsNearTheRk3Reference) {
               1e3 * b.mean_stance_slip, 1e3 * ref.max_stance_slip, 1e3 * ref.mean_stance_slip);
   EXPECT_NEAR(b.mean_stance_slip, ref.mean_stance_slip, 0.5e-3);
   EXPECT_NEAR(b.max_stance_slip, ref.max_stance_slip, 1.5e-3);
+}
+
+// The slip spread: its runs' friction scales are 1 + spread (k / (n - 1) - 1/2), both
+// coefficients scaled alike; with an odd count the middle run is the unscaled pattern, to the bit
+// (the plant is deterministic); mean, sd (n - 1), least and largest are those of the runs.
+TEST(ImplicitContact, SlipSpreadRunsTheFrictionScalesAroundTheGivenOnes) {
+  const PlantParams p = Implicit1ms();
+  const double spread = 1e-3;
+  const SlipSpread sp = BenchSlipSpread(test_util::Hyq(), p, 1.5, 3, spread);
+  ASSERT_EQ(sp.factors.size(), 3u);
+  ASSERT_EQ(sp.runs.size(), 3u);
+  EXPECT_DOUBLE_EQ(sp.factors[0], 1 - spread / 2);
+  EXPECT_EQ(sp.factors[1], 1.0);
+  EXPECT_DOUBLE_EQ(sp.factors[2], 1 + spread / 2);
+  const BenchFigures plain = BenchTrotPattern(test_util::Hyq(), p, 1.5);
+  ASSERT_TRUE(plain.status.ok());
+  EXPECT_GT(plain.stance_phases, 0);
+  EXPECT_EQ(sp.runs[1].mean_stance_slip, plain.mean_stance_slip);
+  EXPECT_EQ(sp.runs[1].stance_phases, plain.stance_phases);
+  double s[3], mean = 0;
+  for (int k = 0; k < 3; ++k) mean += (s[k] = sp.runs[k].mean_stance_slip) / 3;
+  double ss = 0;
+  for (double x : s) ss += (x - mean) * (x - mean);
+  EXPECT_NEAR(sp.mean, mean, 1e-15);
+  EXPECT_NEAR(sp.sd, std::sqrt(ss / 2), 1e-15);
+  EXPECT_EQ(sp.min, std::min({s[0], s[1], s[2]}));
+  EXPECT_EQ(sp.max, std::max({s[0], s[1], s[2]}));
+  // The scales reach the contact: on slippery ground (mu 0.1, scaled 0.55 / 1 / 1.45 times) the
+  // feet slide, and the more friction the less.
+  PlantParams slippery = p;
+  slippery.contact.static_friction = slippery.contact.dynamic_friction = 0.1;
+  const SlipSpread wide = BenchSlipSpread(test_util::Hyq(), slippery, 1.5, 3, 0.9);
+  std::printf("[measured] mean stance slip at mu 0.055 / 0.1 / 0.145: %.2f / %.2f / %.2f mm\n",
+              1e3 * wide.runs[0].mean_stance_slip, 1e3 * wide.runs[1].mean_stance_slip,
+              1e3 * wide.runs[2].mean_stance_slip);
+  EXPECT_GT(wide.runs[0].mean_stance_slip, wide.runs[1].mean_stance_slip);
+  EXPECT_GT(wide.runs[1].mean_stance_slip, wide.runs[2].mean_stance_slip);
+  EXPECT_GT(wide.runs[1].mean_stance_slip, 2 * plain.mean_stance_slip);
+  EXPECT_THROW(BenchSlipSpread(test_util::Hyq(), p, 1.5, 0), std::exception);
 }
 
 }  // namespace
