@@ -38,6 +38,27 @@ double Median(std::vector<double> x) {
   return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+constexpr double kSlipSpread = 1e-3;  // --slip-runs: friction coefficients over +-0.05%
+
+// A --slip-runs row: the runs' slips and stance counts, their spread; printed if `print`.
+Json SpreadRow(const std::string& name, const SlipSpread& sp, bool print) {
+  Json slips = Json::array(), stances = Json::array();
+  bool failed = false;
+  for (const BenchFigures& b : sp.runs) {
+    slips.push_back(b.mean_stance_slip);
+    stances.push_back(b.stance_phases);
+    failed = failed || !b.status.ok() || b.fell;
+  }
+  if (print)
+    std::printf("slip spread   %-20s mean stance slip %.3f mm, sd %.3f (%.3f-%.3f) over %d runs, friction "
+                "+-%.2g%%%s\n",
+                name.c_str(), 1e3 * sp.mean, 1e3 * sp.sd, 1e3 * sp.min, 1e3 * sp.max, int(sp.runs.size()),
+                50 * kSlipSpread, failed ? "  (A RUN FAILED OR FELL)" : "");
+  return {{"name", name}, {"friction_scale", sp.factors}, {"mean_stance_slip_runs", slips},
+          {"stance_phases_runs", stances}, {"mean", sp.mean}, {"sd", sp.sd}, {"min", sp.min},
+          {"max", sp.max}, {"failed_or_fell", failed}};
+}
+
 // One configuration's runs: every repeat of the three cases, and their medians.
 struct Case {
   std::string name;
@@ -71,7 +92,7 @@ void RegisterBench(CLI::App& root) {
   cmd->add_option("--slip-runs", args->slip_runs,
                   "also run the trot pattern this many times per configuration (and --compare integrator) with "
                   "the friction coefficients scaled over +-0.05%, and print the spread of its mean stance slip "
-                  "(plant/bench.h SlipSpread): the resolution a slip difference is read against")
+                  "(plant/bench.h SlipSpread): the resolution a slip difference is read against; 1: none")
       ->capture_default_str()->check(CLI::Range(1, 101));
   cmd->add_flag("--given-only", args->given_only,
                 "only the given configuration (no explicit_0.5ms row: the previous default, explicit contact "
@@ -214,26 +235,10 @@ void RegisterBench(CLI::App& root) {
     }
     if (!alts.empty()) out["alternatives"] = alts;
     if (args->slip_runs > 1) {
-      constexpr double kSpread = 1e-3;  // friction coefficients over +-0.05%
       Json spreads = Json::array();
-      for (const auto& [name, p] : spread_cases) {
-        const SlipSpread sp = BenchSlipSpread(model, p, args->duration, args->slip_runs, kSpread);
-        Json slips = Json::array(), stances = Json::array();
-        bool failed = false;
-        for (const BenchFigures& b : sp.runs) {
-          slips.push_back(b.mean_stance_slip);
-          stances.push_back(b.stance_phases);
-          failed = failed || !b.status.ok() || b.fell;
-        }
-        spreads.push_back({{"name", name}, {"friction_scale", sp.factors}, {"mean_stance_slip_runs", slips},
-                           {"stance_phases_runs", stances}, {"mean", sp.mean}, {"sd", sp.sd}, {"min", sp.min},
-                           {"max", sp.max}, {"failed_or_fell", failed}});
-        if (!args->json)
-          std::printf("slip spread   %-20s mean stance slip %.3f mm, sd %.3f (%.3f-%.3f) over %d runs, friction "
-                      "+-%.2g%%%s\n",
-                      name.c_str(), 1e3 * sp.mean, 1e3 * sp.sd, 1e3 * sp.min, 1e3 * sp.max, args->slip_runs,
-                      50 * kSpread, failed ? "  (A RUN FAILED OR FELL)" : "");
-      }
+      for (const auto& [name, p] : spread_cases)
+        spreads.push_back(SpreadRow(name, BenchSlipSpread(model, p, args->duration, args->slip_runs, kSlipSpread),
+                                    !args->json));
       out["slip_spread"] = spreads;
     }
 #ifdef GAITLAB_HAVE_MUJOCO
