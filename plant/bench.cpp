@@ -82,6 +82,64 @@ std::vector<int> LegJoints(const Plant& plant, int foot) {
   return out;
 }
 
+// Joint offsets (plant joint order, zero off the leg) that raise foot f by `lift` m straight up
+// from where it stands in `home`, the base held: the leg's inverse kinematics solved exactly, by
+// damped least squares within the joint limits. A first-order step (J+ lift) is wrong where a
+// leg is straight or nearly so: there the vertical is (nearly) singular, and J+ asks for a huge
+// bend (ANYmal B's zero pose: 2.0 rad of joint motion for 8 cm, the foot rising 27 cm) or moves
+// only the abduction (Solo12's: 3 mm). From a straight leg no first-order step shortens it, so the
+// solve starts from home and from home with each leg joint bent 0.1 rad either way, and keeps the
+// converged solution nearest home.
+Vector LiftOffsets(Plant& plant, int f, double lift, const Vector& home) {
+  const std::vector<int> leg = LegJoints(plant, f);
+  const int n = int(leg.size());
+  Vector best(plant.NumJoints(), 0.0);
+  if (n == 0) return best;
+  plant.SetJointPositions(home);
+  const Vec3 target = plant.FootPosition(f) + Vec3(0, 0, lift);
+  double best_norm = SimTK::Infinity;
+  for (int start = 0; start <= 2 * n; ++start) {
+    Vector q = home;
+    if (start > 0) q[leg[(start - 1) / 2]] += (start % 2 ? 0.1 : -0.1);
+    double err = SimTK::Infinity;
+    for (int it = 0; it < 100; ++it) {
+      for (int k = 0; k < n; ++k) {
+        const BodySpec& b = plant.JointSpec(leg[k]);
+        q[leg[k]] = std::clamp(q[leg[k]], b.lower, b.upper);
+      }
+      plant.SetJointPositions(q);
+      const Vec3 e = target - plant.FootPosition(f);
+      err = e.norm();
+      if (err < 1e-6) break;
+      const SimTK::Matrix J = plant.FootJacobian(f);
+      Eigen::MatrixXd Jl(3, n);
+      for (int k = 0; k < n; ++k)
+        for (int r = 0; r < 3; ++r) Jl(r, k) = J(r, plant.JointU(leg[k]));
+      // (J' J + mu I) dq = J' e, mu = (1e-3 * |J|)^2: damped where the leg is (nearly) straight
+      const double mu = 1e-6 * Jl.squaredNorm();
+      Eigen::VectorXd dq = (Jl.transpose() * Jl + mu * Eigen::MatrixXd::Identity(n, n))
+                               .ldlt()
+                               .solve(Jl.transpose() * Eigen::Vector3d(e[0], e[1], e[2]));
+      const double step = dq.norm();
+      if (step > 0.2) dq *= 0.2 / step;  // rad per iteration at most
+      for (int k = 0; k < n; ++k) q[leg[k]] += dq(k);
+    }
+    if (err > 1e-4 * std::max(lift, 1e-3)) continue;  // not converged from this start
+    double norm = 0;
+    for (int k = 0; k < n; ++k) norm += (q[leg[k]] - home[leg[k]]) * (q[leg[k]] - home[leg[k]]);
+    if (norm < best_norm) {
+      best_norm = norm;
+      best = Vector(plant.NumJoints(), 0.0);
+      for (int k = 0; k < n; ++k) best[leg[k]] = q[leg[k]] - home[leg[k]];
+    }
+  }
+  Require(best_norm < SimTK::Infinity, [&] {
+    return "trot pattern: foot " + std::to_string(f) + " cannot be lifted by " + std::to_string(lift) +
+           " m within its joint limits";
+  });
+  return best;
+}
+
 }  // namespace
 
 BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration) {
@@ -109,15 +167,8 @@ TrotPattern MakeTrotPattern(Plant& plant, double frequency, double lift) {
     out.ff[s] = SolveStaticStance(plant, stance).joint_torques;
   }
   out.lift_dq.assign(nf, Vector(plant.NumJoints(), 0.0));
-  for (int f = 0; f < nf; ++f) {
-    const SimTK::Matrix J = plant.FootJacobian(f);
-    const std::vector<int> leg = LegJoints(plant, f);
-    Eigen::MatrixXd Jl(3, leg.size());
-    for (size_t k = 0; k < leg.size(); ++k)
-      for (int r = 0; r < 3; ++r) Jl(r, k) = J(r, plant.JointU(leg[k]));
-    const Eigen::VectorXd dq = Jl.completeOrthogonalDecomposition().solve(Eigen::Vector3d(0, 0, lift));
-    for (size_t k = 0; k < leg.size(); ++k) out.lift_dq[f][leg[k]] = dq(k);
-  }
+  for (int f = 0; f < nf; ++f) out.lift_dq[f] = LiftOffsets(plant, f, lift, hold.q_ref);
+  plant.SetJointPositions(hold.q_ref);
   out.q_home = hold.q_ref;
   out.kp = hold.kp;
   out.kd = hold.kd;

@@ -29,11 +29,15 @@ struct BenchFigures {
 BenchFigures BenchStand(std::shared_ptr<const RobotModel> model, const PlantParams& params, double duration);
 /// The trot pattern's joint PD reference: diagonal pairs (front-left with hind-right) lift their
 /// feet alternately by `lift` m at `frequency` Hz (50% duty), with the static stance torques of
-/// the pair on the ground as feed-forward and the standing hold's gains (scenarios.h).
+/// the pair on the ground as feed-forward and the standing hold's gains (scenarios.h). The lifted
+/// pose of each leg is its exact inverse kinematics for the foot `lift` m straight above where it
+/// stands (a first-order step fails on straight legs); the reference moves between the two poses
+/// as |sin(2 pi f t)|. `gaitlab bench` scales HyQ's 2 Hz and 8 cm to the robot (frequency x
+/// 1/sqrt(lambda), lift x lambda: RobotScale, gait/trot_policy.h).
 struct TrotPattern {
   std::vector<int> pair;               ///< per foot: 0 or 1, the diagonal pair it belongs to
   std::vector<SimTK::Vector> ff;       ///< per stance pair: joint torques holding the robot on it
-  std::vector<SimTK::Vector> lift_dq;  ///< per foot: joint offsets raising that foot by `lift`
+  std::vector<SimTK::Vector> lift_dq;  ///< per foot: joint offsets raising that foot by `lift` (its leg only)
   SimTK::Vector q_home, kp, kd;        ///< standing posture and joint gains (joint order)
   double omega = 0;                    ///< rad/s
   /// Joint torques at time t (s) for joint positions q and rates qd, in the plant's joint order.

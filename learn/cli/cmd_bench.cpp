@@ -14,6 +14,7 @@
 #include "gait/trot_sim.h"
 #include "learn/cli/commands.h"
 #include "learn/cli/common.h"
+#include "lib/math.h"
 #include "plant/bench.h"
 #ifdef GAITLAB_HAVE_MUJOCO
 #include "plant/mujoco/mujoco_plant.h"
@@ -108,6 +109,12 @@ void RegisterBench(CLI::App& root) {
     const RobotDefaults defaults = DeriveDefaults(*model, legs);
     const PlantParams base = args->LoadParams(nullptr, defaults.plant);
     const double speed = args->speed >= 0 ? args->speed : std::sqrt(defaults.measures.hip_height / kRefHipHeight);
+    // The plant's trot pattern scaled from HyQ's (2 Hz, 8 cm) by dynamic similarity: frequency x
+    // 1/sqrt(lambda), lift x lambda, lambda = RobotScale::length to 3 significant figures as the
+    // default policy reads it (HyQ's exactly 1: its scale is measured, 1 to 4e-5).
+    const double lambda = RoundSignificant3(defaults.scale.length);
+    const double pattern_frequency = 2.0 / std::sqrt(lambda);
+    const double pattern_lift = 0.08 * lambda;
 #ifdef GAITLAB_RELEASE_BUILD
     const char* build = "Release";
 #else
@@ -150,7 +157,7 @@ void RegisterBench(CLI::App& root) {
       for (Case& c : cases) {  // interleaved, so that drifts of the machine hit both alike
         c.last_stand = BenchStand(model, c.params, args->duration);
         c.stand.push_back(c.last_stand.rtf);
-        c.last_pattern = BenchTrotPattern(model, c.params, args->duration);
+        c.last_pattern = BenchTrotPattern(model, c.params, args->duration, pattern_frequency, pattern_lift);
         c.pattern.push_back(c.last_pattern.rtf);
         c.last_loop = RunTrot(model, c.params, policy, defaults.trot, opt);
         c.loop.push_back(c.last_loop.rtf);
@@ -164,6 +171,7 @@ void RegisterBench(CLI::App& root) {
     out["repeats"] = args->repeats;
     out["duration"] = args->duration;
     out["trot_speed"] = speed;
+    out["trot_pattern"] = {{"frequency", pattern_frequency}, {"lift", pattern_lift}};
     out["contact"] = gaitlab::ToJson(base.contact);
     Json rows = Json::array();
     for (const Case& c : cases) {
@@ -218,7 +226,7 @@ void RegisterBench(CLI::App& root) {
         p.sim.anchor_updates = kReferenceAnchorUpdates;
       spread_cases.emplace_back(name, p);
       const BenchFigures stand = BenchStand(model, p, args->duration);
-      const BenchFigures trot = BenchTrotPattern(model, p, args->duration);
+      const BenchFigures trot = BenchTrotPattern(model, p, args->duration, pattern_frequency, pattern_lift);
       Json j;
       j["integrator"] = name;
       j["anchor_updates"] = p.sim.anchor_updates;
@@ -237,7 +245,9 @@ void RegisterBench(CLI::App& root) {
     if (args->slip_runs > 1) {
       Json spreads = Json::array();
       for (const auto& [name, p] : spread_cases)
-        spreads.push_back(SpreadRow(name, BenchSlipSpread(model, p, args->duration, args->slip_runs, kSlipSpread),
+        spreads.push_back(SpreadRow(name,
+                                    BenchSlipSpread(model, p, args->duration, args->slip_runs, kSlipSpread,
+                                                    pattern_frequency, pattern_lift),
                                     !args->json));
       out["slip_spread"] = spreads;
     }
@@ -247,7 +257,7 @@ void RegisterBench(CLI::App& root) {
       std::vector<MujocoFigures> runs;
       std::vector<double> rtf;
       for (int r = 0; r < args->repeats; ++r) {
-        runs.push_back(MujocoTrotPattern(model, base, args->duration, step));
+        runs.push_back(MujocoTrotPattern(model, base, args->duration, step, pattern_frequency, pattern_lift));
         rtf.push_back(runs.back().rtf);
       }
       const MujocoFigures& f = runs.back();
@@ -269,8 +279,8 @@ void RegisterBench(CLI::App& root) {
     }
 #endif
     if (args->json) PrintJson(out);
-    else std::printf("build %s, robot %s, %d repeats of %.1f s\n", build, model->name.c_str(), args->repeats,
-                     args->duration);
+    else std::printf("build %s, robot %s, %d repeats of %.1f s; trot pattern %.3g Hz, lift %.3g mm\n", build,
+                     model->name.c_str(), args->repeats, args->duration, pattern_frequency, 1e3 * pattern_lift);
   });
 }
 

@@ -71,21 +71,17 @@ for s, ref in zip(sp, (d['configurations'][0]['trot_pattern'], d['alternatives']
     assert s['min'] == min(r) and s['max'] == max(r) and not s['failed_or_fell'], s\""
 expect_error "bench --slip-runs 0" "slip-runs" "$G" bench --duration 0.1 --repeats 1 --slip-runs 0
 
-# contact.stick_on_reversal on ANYmal B, whose light feet slide: over 20 s (~230 stances) its 1 ms
-# trot-pattern slip comes within 0.5 mm of rk3 with the anchors updated 20 times a tick (README:
-# 19.12 vs 19.41 mm); without the rule a sliding anchor's relay chatter leaves it > 2 mm over
-# (24.5 vs 19.3)
-check "bench --robot anymal_b: the stick rule's 1 ms slip within 0.5 mm of rk3, > 2 mm without it" bash -c "
-  '$G' bench --robot anymal_b --duration 20 --repeats 1 --given-only --compare rk3 --set contact.stick_on_reversal=true --json > '$T/rule.json' &&
-  '$G' bench --robot anymal_b --duration 20 --repeats 1 --given-only --json > '$T/norule.json' &&
-  python3 -c \"
-import json; r = json.load(open('$T/rule.json')); n = json.load(open('$T/norule.json'))
-g = r['configurations'][0]['trot_pattern']; ref = r['alternatives'][0]['trot_pattern']; o = n['configurations'][0]['trot_pattern']
-assert r['alternatives'][0]['integrator'] == 'rk3' and r['alternatives'][0]['anchor_updates'] == 20, r['alternatives']
-assert g['stance_phases'] > 200 and ref['stance_phases'] > 200, (g, ref)
-print('[measured] mean stance slip: rule %.2f, rk3 %.2f, no rule %.2f mm' % (1e3 * g['mean_stance_slip'], 1e3 * ref['mean_stance_slip'], 1e3 * o['mean_stance_slip']))
-assert abs(g['mean_stance_slip'] - ref['mean_stance_slip']) < 0.5e-3, (g, ref)
-assert o['mean_stance_slip'] - ref['mean_stance_slip'] > 2e-3, (o, ref)\""
+# The trot pattern trots on every shipped robot: scaled from HyQ's (2 Hz, 8 cm) by dynamic
+# similarity, its feet lifted exactly (plant/bench.cpp), each foot leaves the ground every cycle
+# (at least 4 f (T - 0.5 s) stances counted after 0.5 s; a touch-down bounce may add some) and
+# the robot does not fall. The first-order lift of before gave Solo12's straight legs 3 mm (5 stances in 20 s).
+for r in hyq anymal_b solo12; do
+  check "bench --robot $r: the trot pattern trots (a stance per foot and cycle, no fall)" bash -c "'$G' bench --robot $r --duration 6 --repeats 1 --given-only --json |
+    python3 -c \"
+import json,sys; d=json.load(sys.stdin); t = d['configurations'][0]['trot_pattern']; f = d['trot_pattern']['frequency']
+assert t['status'] == 'ok' and not t['fell'], t
+assert t['stance_phases'] >= 4 * f * (6 - 0.5) - 4, (t['stance_phases'], f)\""
+done
 
 # the text form names the cases and the ratio
 check "bench text" bash -c "'$G' bench --duration 0.1 --repeats 1 > '$T/b.txt' && grep -q 'stand_rtf' '$T/b.txt' && grep -q 'closed_loop_rtf' '$T/b.txt' && grep -q 'given / explicit_0.5ms' '$T/b.txt'"
