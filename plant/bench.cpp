@@ -93,20 +93,15 @@ std::vector<int> LegJoints(const Plant& plant, int foot) {
 Vector LiftOffsets(Plant& plant, int f, double lift, const Vector& home) {
   const std::vector<int> leg = LegJoints(plant, f);
   const int n = int(leg.size());
-  Vector best(plant.NumJoints(), 0.0);
-  if (n == 0) return best;
+  if (n == 0) return Vector(plant.NumJoints(), 0.0);
   plant.SetJointPositions(home);
   const Vec3 target = plant.FootPosition(f) + Vec3(0, 0, lift);
-  double best_norm = SimTK::Infinity;
-  for (int start = 0; start <= 2 * n; ++start) {
-    Vector q = home;
-    if (start > 0) q[leg[(start - 1) / 2]] += (start % 2 ? 0.1 : -0.1);
+  // Damped least squares from q (its leg entries only change), within the joint limits; returns
+  // the remaining foot position error (m).
+  auto solve = [&](Vector& q) {
     double err = SimTK::Infinity;
     for (int it = 0; it < 100; ++it) {
-      for (int k = 0; k < n; ++k) {
-        const BodySpec& b = plant.JointSpec(leg[k]);
-        q[leg[k]] = std::clamp(q[leg[k]], b.lower, b.upper);
-      }
+      for (int j : leg) q[j] = std::clamp(q[j], plant.JointSpec(j).lower, plant.JointSpec(j).upper);
       plant.SetJointPositions(q);
       const Vec3 e = target - plant.FootPosition(f);
       err = e.norm();
@@ -124,13 +119,18 @@ Vector LiftOffsets(Plant& plant, int f, double lift, const Vector& home) {
       if (step > 0.2) dq *= 0.2 / step;  // rad per iteration at most
       for (int k = 0; k < n; ++k) q[leg[k]] += dq(k);
     }
-    if (err > 1e-4 * std::max(lift, 1e-3)) continue;  // not converged from this start
-    double norm = 0;
-    for (int k = 0; k < n; ++k) norm += (q[leg[k]] - home[leg[k]]) * (q[leg[k]] - home[leg[k]]);
-    if (norm < best_norm) {
-      best_norm = norm;
-      best = Vector(plant.NumJoints(), 0.0);
-      for (int k = 0; k < n; ++k) best[leg[k]] = q[leg[k]] - home[leg[k]];
+    return err;
+  };
+  Vector best;
+  double best_norm = SimTK::Infinity;
+  for (int start = 0; start <= 2 * n; ++start) {
+    Vector q = home;
+    if (start > 0) q[leg[(start - 1) / 2]] += (start % 2 ? 0.1 : -0.1);
+    if (solve(q) > 1e-4 * std::max(lift, 1e-3)) continue;  // not converged from this start
+    const Vector dq = q - home;  // zero off the leg
+    if (dq.normSqr() < best_norm) {
+      best_norm = dq.normSqr();
+      best = dq;
     }
   }
   Require(best_norm < SimTK::Infinity, [&] {
@@ -206,7 +206,7 @@ SlipSpread BenchSlipSpread(std::shared_ptr<const RobotModel> model, const PlantP
   Require(runs >= 1, "BenchSlipSpread: runs must be >= 1");
   Require(std::isfinite(spread) && spread >= 0 && spread < 1, "BenchSlipSpread: spread must be in [0, 1)");
   SlipSpread out;
-  double sum = 0;
+  std::vector<double> slips;
   for (int k = 0; k < runs; ++k) {
     const double factor = runs == 1 ? 1.0 : 1.0 + spread * (double(k) / (runs - 1) - 0.5);
     PlantParams p = params;
@@ -214,15 +214,16 @@ SlipSpread BenchSlipSpread(std::shared_ptr<const RobotModel> model, const PlantP
     p.contact.dynamic_friction *= factor;
     out.factors.push_back(factor);
     out.runs.push_back(BenchTrotPattern(model, p, duration, frequency, lift));
-    const double m = out.runs.back().mean_stance_slip;
-    out.min = k == 0 ? m : std::min(out.min, m);
-    out.max = k == 0 ? m : std::max(out.max, m);
-    sum += m;
+    slips.push_back(out.runs.back().mean_stance_slip);
   }
+  double sum = 0, ss = 0;
+  for (double m : slips) sum += m;
   out.mean = sum / runs;
-  double ss = 0;
-  for (const BenchFigures& b : out.runs) ss += (b.mean_stance_slip - out.mean) * (b.mean_stance_slip - out.mean);
+  for (double m : slips) ss += (m - out.mean) * (m - out.mean);
   out.sd = runs > 1 ? std::sqrt(ss / (runs - 1)) : 0.0;
+  const auto [lo, hi] = std::minmax_element(slips.begin(), slips.end());
+  out.min = *lo;
+  out.max = *hi;
   return out;
 }
 

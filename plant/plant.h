@@ -39,9 +39,9 @@
 // sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
 // resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal
 // force). In a trot that is ~5% of the ticks (`gaitlab bench` prints evaluations per tick).
-// sim.sliding_substeps does the same for a tick that starts with a foot's anchor sliding: with
-// contact.stick_on_reversal, Solo12's closed loop at Fr 0.3 needs it to come within 0.5 points
-// of a 0.1 ms integration's speed error (both off by default: README, "Contact accuracy at 1 ms").
+// sim.sliding_substeps does the same for a tick that starts with a foot's anchor sliding (off by
+// default: where feet reach the cone often, as HyQ's in the closed loop at 1 m/s, it costs about
+// half the speed; README, "Contact accuracy at 1 ms").
 //
 // Use "rkm" (Runge-Kutta-Merson, error-controlled, sim.accuracy) for reference solutions;
 // "cpodes" restarts at every torque change and is slow under 1 kHz control. The Simbody

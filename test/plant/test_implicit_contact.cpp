@@ -67,8 +67,8 @@ TEST(ImplicitContact, TrotPatternStanceSlipIsNearTheRk3Reference) {
 
 // The trot pattern's lift offsets raise each foot by exactly `lift`, straight up, moving only its
 // own leg: on HyQ (knees bent at home) and on ANYmal B, whose home pose (the URDF's zeros) has
-// straight legs, where a first-order step J+ lift asked for 2.0 rad of joint motion and would have
-// raised the feet 27 cm.
+// straight legs, where a first-order step J+ lift asked, for 8 cm, for 2.0 rad of joint motion and
+// would have raised the feet 27 cm.
 TEST(ImplicitContact, TrotPatternLiftRaisesEachFootByTheLiftOnBentAndStraightLegs) {
   const auto anymal = std::make_shared<const RobotModel>(
       LoadUrdf(GAITLAB_SOURCE_DIR "/data/robots/anymal_b/anymal_b.urdf"));
