@@ -15,7 +15,7 @@ namespace {
 // The semi-explicit Euler step's stability measure (header notes) at step h: the larger of the
 // normal and tangential contact oscillators' (a + b/2) / 2, 1 at the stability bound.
 double StabilityCriterion(const RobotMeasures& m, const ContactParams& c, const LimitParams& limits, double radius,
-                          double h, bool implicit_contact) {
+                          double h, bool implicit_contact, bool implicit_stiffness) {
   const double F = m.foot_load;
   const double depth = std::pow(3 * F / (4 * c.stiffness * std::sqrt(radius)), 2.0 / 3.0);
   const double normal_damping = 1.5 * c.dissipation * F;
@@ -25,8 +25,10 @@ double StabilityCriterion(const RobotMeasures& m, const ContactParams& c, const 
   const double ms = m.lightest_segment;
   auto measure = [&](double damping, double stiffness) {
     const double a = h * damping / ms, b = h * h * stiffness / ms;
-    // Explicit: stable iff a < 2 and a + b/2 < 2; linearly implicit contact: always.
-    return implicit_contact ? 0.0 : (a + b / 2) / 2;
+    // Explicit: stable iff a < 2 and a + b/2 < 2; the damping implicit, the spring explicit:
+    // iff b < 4 + 2a; both implicit: always (header notes).
+    if (!implicit_contact) return (a + b / 2) / 2;
+    return implicit_stiffness ? 0.0 : b / (4 + 2 * a);
   };
   // The knee in its compliant limit stop: the shank's moment about the knee against the stop.
   const double ki = m.lightest_segment * m.shank_length * m.shank_length;
@@ -164,11 +166,13 @@ RobotDefaults DeriveDefaults(const RobotModel& model, const Legs& legs, const Pl
                         FindIntegrator(p.sim.integrator)->kind == IntegratorKind::kSemiExplicitEuler;
   if (p.sim.IsFixedStep()) {
     double h = p.sim.step;
-    for (int k = 0; k < 8 && StabilityCriterion(m, p.contact, p.limits, radius, h, implicit) > kStabilityLimit; ++k)
+    for (int k = 0; k < 8 && StabilityCriterion(m, p.contact, p.limits, radius, h, implicit,
+                                                p.sim.implicit_stiffness) > kStabilityLimit;
+         ++k)
       h /= 2;
     p.sim.step = h;
   }
-  d.stability = StabilityCriterion(m, p.contact, p.limits, radius, p.sim.step, implicit);
+  d.stability = StabilityCriterion(m, p.contact, p.limits, radius, p.sim.step, implicit, p.sim.implicit_stiffness);
   return d;
 }
 

@@ -67,8 +67,13 @@
 //                stop_damping + the URDF damping).  m_seg is the apparent mass of the lightest shank at its foot
 //                (moment of inertia about the knee over the knee-to-foot distance squared).
 //                HyQ (0.225 kg): 0.74 at 0.5 ms, 1.38 at 1 ms, so 0.5 ms; ANYmal B (0.124 kg):
-//                1.19 at 1 ms, so 0.5 ms. With sim.implicit_contact the contact oscillators are
-//                stable at any step (plant.h) and only the knee stop counts.
+//                1.19 at 1 ms, so 0.5 ms. With sim.implicit_contact (the default) the damping is
+//                implicit and the spring explicit: v+ (1 + a) = v − (b/h) x, x+ = x + h v+ has
+//                trace (2 + a − b)/(1 + a) and determinant 1/(1 + a), stable iff b < 4 + 2a, so
+//                b / (4 + 2a) ≤ 0.8 is required (`info` prints the larger of it and the knee
+//                stop's: HyQ 0.29, ANYmal B 0.21, Solo12 0.19 at 1 ms); with sim.implicit_stiffness
+//                too the contact oscillators are stable at any step (plant.h) and only the knee
+//                stop counts.
 // Settings that are not gains (counts, shapes, dimensionless fractions) are not scaled.  Derived
 // controller constants are rounded to 3 significant figures (what `gaitlab info` prints is what
 // runs; HyQ's come out exactly as tuned).  The policy (foot path, Von Mises gain weights) is PI2's

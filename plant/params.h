@@ -40,7 +40,7 @@ struct ContactParams {
   double transition_velocity = 0.01;
   double stick_length = 1.0e-3;
   double tangential_time = 1.0e-3;
-  bool stick_on_reversal = false;
+  bool stick_on_reversal = true;
 
   template <class V>
   void VisitFields(V& v) {
@@ -58,7 +58,7 @@ struct ContactParams {
     v("stick_on_reversal", stick_on_reversal,
       "a sliding contact also sticks again when its slip, taken linear between two anchor updates, fell below "
       "transition_velocity within the interval (it reversed), not only when the slip at an update is below it "
-      "(contact.h; off: the shipped tables' plant)");
+      "(contact.h; off: the default before the shipped tables were re-learned with it)");
   }
   bool IsValid(std::string* why) const;
 };
@@ -154,6 +154,7 @@ struct SimParams {
   double step = 1.0e-3;
   bool implicit_contact = true;
   double inertia_refresh = 0.01;
+  bool implicit_stiffness = false;
   int touchdown_substeps = 2;
   int sliding_substeps = 1;
   double touchdown_time = 0.005;
@@ -174,6 +175,10 @@ struct SimParams {
     v("inertia_refresh", inertia_refresh,
       "s, how long the feet's apparent inertia of the implicit contact is reused before it is recomputed "
       "(a foot that touches down recomputes it at once)");
+    v("implicit_stiffness", implicit_stiffness,
+      "implicit_contact only: take the contact stiffness (Hertz slope, anchor spring) at the end-of-step position "
+      "too, backward Euler on the springs (numerically dissipative: an undamped ball barely bounces); off: the "
+      "springs explicit as in semi-explicit Euler, only the damping implicit (plant.h)");
     v("touchdown_substeps", touchdown_substeps,
       "implicit_contact only: steps per control tick while a foot touches down (the Hertz impact; plant.h)");
     v("sliding_substeps", sliding_substeps,

@@ -564,11 +564,17 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
       // J udot with the reused J rows (the station moves little between refreshes).
       const int sk = im.slot[foot];
       for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = h * im.J.row(3 * sk + a).dot(udot);
-      // The stiffness too, at the end-of-step position x + h v+: the anchor spring is stretched by
+      // With sim.implicit_stiffness the stiffness too, at the end-of-step position x + h v+ (by
+      // default the springs stay explicit, as semi-explicit Euler treats them: plant.h). The anchor
+      // spring is stretched by
       // h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force grows with the penetration,
       // dF_n/dd = 1.5 F_n / d, carrying the tangential force with it (dF = -(1.5 / d) F n' h v+).
       // The Hertz slope is taken at no less than 2% of the radius: at the first touch d -> 0 and
       // the tangent would overshoot. So dF = -KV - D dv with KV = K h v, D += h K.
+      if (!params_.sim.implicit_stiffness) {
+        KV[k] = Vec3(0);  // the springs explicit: their forces at the step's start are in udot
+        continue;
+      }
       const double kn = 1.5 / std::max(c.penetration, 0.02 * contact_->Sphere(foot).radius);
       const SimTK::Mat33 K = kn * c.force_G * ~SimTK::Vec3(n) + k_t * tt;
       D[k] += h * K;

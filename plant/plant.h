@@ -13,24 +13,32 @@
 // contact damping of a light shank (~0.2 kg at its foot) leaves the stable range at touch-down
 // and the run diverges.
 //
-// The implicit contact integrates the foot contact forces linearly implicitly, at about one
+// The implicit contact integrates the foot contact damping linearly implicitly, at about one
 // evaluation per tick:
 //
-//   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -K h v+ - D (v+ - v), clamped to the force law,
+//   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -D (v+ - v), clamped to the force law,
 //
 // J stacking the station Jacobians of the contact points in contact, v = J u their velocities,
 // D the damping (ContactSample::normal_damping / tangential_damping, with the tangential force
-// carried along by F_n) and K the stiffness (Hertz slope 1.5 F_n / d, anchor spring k_t): the
-// contact force is the one at the end-of-step velocity and (to first order) position. On the
-// feet, (I + h W D') dv = h J udot - h W K h v with W = J M^-1 J' their apparent inverse inertia
-// and D' = D + h K: a contact mode then decays by 1 / (1 + h w d') per step whatever its size.
+// carried along by F_n): the contact force is the one at the end-of-step velocity, its springs
+// (Hertz, anchor) at the step's start as in semi-explicit Euler. On the feet,
+// (I + h W D) dv = h J udot with W = J M^-1 J' their apparent inverse inertia: a contact mode's
+// damping is stable at any h w d, and its spring while h^2 k / m < 4 + 2 h c / m (the derived
+// step checks it, gait/robot_defaults.h; HyQ's, ANYmal B's and Solo12's feet are far inside at
+// 1 ms). sim.implicit_stiffness also takes the springs at the end-of-step position,
+// dF = -K h v+ - D (v+ - v) with K the Hertz slope 1.5 F_n / d and the anchor spring k_t, i.e.
+// D' = D + h K and a right-hand side - h W K h v: stable at any step, but backward Euler on the
+// springs, which damps each contact oscillation by a factor 1 / (1 + h^2 k / m) in energy per
+// step (an undamped ball barely bounces). That was the default until 2026-12-24: its light feet
+// slid too little at 1 ms (ANYmal B's trot-pattern stance slip 13.5 mm against rk3's 15.4,
+// bounces merged), and without the extra numerical damping they match (README, "Contact
+// accuracy at 1 ms").
 // W, J and M^-1 J' come from Simbody's operators (multiplyByStationJacobianTranspose,
 // multiplyByMInv, 3 per foot in contact) and are reused for sim.inertia_refresh seconds, or
 // recomputed at once when a foot touches down. Its price, measured before it became the
 // default: in HyQ's closed loop the 1 ms step is rougher than rk3 (5 seeds at 1 m/s: max roll
 // 0.069 ± 0.007 rad against 0.038 ± 0.001, CoT spread ×4), with the damping alone implicit as
-// much as with the stiffness too; the implicit Hertz term is numerically dissipative (an
-// undamped ball barely bounces). A foot on the friction cone has no tangential slope in D (the
+// much as with the stiffness too. A foot on the friction cone has no tangential slope in D (the
 // force is mu F_n whatever the slip); where the solve reverses such a foot's slip within the
 // step (a light foot whose cone force stops it: ANYmal B's shank, h mu F_n / m = 0.65 m/s at
 // 1 ms, chattered at ±0.7 m/s until its knee diverged at 0.261 s), it is solved again

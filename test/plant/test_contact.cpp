@@ -395,6 +395,7 @@ TEST(ContactSlide, APressedSledStopsAndSticksWhenTheAnchorsKeepUpWithItsSlip) {
   PlantParams rk3 = test_util::PlantParamsUnderTest();
   rk3.sim.integrator = "rk3";
   rk3.sim.step = 0.5e-3;
+  rk3.contact.stick_on_reversal = false;  // on by default
   const Slide lagging = SledSlide(rk3, v0, press, 0.3);
   rk3.sim.anchor_updates = kReferenceAnchorUpdates;
   const Slide kept_up = SledSlide(rk3, v0, press, 0.3);
@@ -423,7 +424,10 @@ TEST(ContactSlide, APressedSledStopsAndSticksWhenTheAnchorsKeepUpWithItsSlip) {
 // pressed sled of the test above slides for its first ~6 ms (v0 / 168 m/s^2) and then sticks, with
 // contact.stick_on_reversal; without it the anchors, updated every 1/3 ms, still miss the 0.06 ms
 // in which the slip is below the transition speed, and the sled slides back and forth for good
-// (the single 1 ms step catches it in its implicit solve: plant.h).
+// (the single 1 ms step catches it in its implicit solve: plant.h). Stuck, the sled rings on its
+// anchor springs as the physics says: k_t = F_n / stick_length over a quarter of its mass per
+// foot, damping ratio c_t / (2 sqrt(k_t m)) = 0.23, so its speed decays as exp(-105 t / s) and
+// is below 1e-6 m/s only after ~0.15 s; 300 ticks leave it well below.
 struct SplitTicks {
   int split = 0, single = 0, last_split = -1;
   double final_speed = 0;
@@ -456,20 +460,21 @@ TEST(ContactSlide, TicksThatStartSlidingAreSplitIntoTheSlidingSubsteps) {
   p.sim.touchdown_substeps = 1;
   p.sim.sliding_substeps = 3;
   p.contact.stick_on_reversal = true;
-  const SplitTicks r = SledTicks(p, 100);
+  const int ticks = 300;
+  const SplitTicks r = SledTicks(p, ticks);
   std::printf("[measured] stick on reversal: %d ticks split in 3 (the last at tick %d), %d single; speed %.1e m/s\n",
               r.split, r.last_split, r.single, r.final_speed);
   EXPECT_GE(r.split, 2);        // launched sliding: split from the tick after the first update
   EXPECT_LE(r.last_split, 20);  // stopped within the Coulomb time (6 ms) and a few ticks of ringing
   EXPECT_LT(r.final_speed, 1e-6);
   p.contact.stick_on_reversal = false;
-  const SplitTicks chatter = SledTicks(p, 100);
+  const SplitTicks chatter = SledTicks(p, ticks);
   std::printf("[measured] without: %d ticks split, speed %.1e m/s\n", chatter.split, chatter.final_speed);
-  EXPECT_GT(chatter.split, 90);
+  EXPECT_GT(chatter.split, 0.9 * ticks);
   EXPECT_GT(chatter.final_speed, 1e-3);
   p.sim.sliding_substeps = 1;  // and by default every tick is one step
-  const SplitTicks plain = SledTicks(p, 100);
-  EXPECT_EQ(plain.single, 100);
+  const SplitTicks plain = SledTicks(p, ticks);
+  EXPECT_EQ(plain.single, ticks);
 }
 
 // The `slope` scenario on the same sled reports the sticking regime ...
