@@ -157,7 +157,7 @@ struct SimParams {
   bool implicit_stiffness = false;
   int touchdown_substeps = 2;
   int sliding_substeps = 1;
-  double touchdown_time = 0.005;
+  double touchdown_time = 0.01;
   int anchor_updates = 1;
   double gravity = 9.81;
   template <class V>

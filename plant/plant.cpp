@@ -281,6 +281,7 @@ void Plant::StateChanged() {
   integ_ready_ = false;
   contact_->ResetAnchors(state_);
   if (implicit_) implicit_->time = -SimTK::Infinity;
+  last_step_ = 0;
   std::fill(touch_time_.begin(), touch_time_.end(), SimTK::NaN);
 }
 
@@ -411,7 +412,14 @@ StepResult Plant::Step(const Vector& tau) {
 // SemiExplicitEulerIntegrator, written out so that a control tick costs exactly one
 // realization per sub-step (no integrator re-initialisation when the torques change) and the
 // friction anchors are updated at every sub-step:
-//   u+ = u + h udot(q, u),   q+ = q + h N(q) u+,   quaternions renormalised.
+//   u+ = u + k udot(q, u),   q+ = q + h N(q) u+,   quaternions renormalised,
+// with the kick k = h, or (h_prev + h) / 2 in the first step after one of another size h_prev
+// (a touch-down or sliding tick's sub-steps and the tick after them). The scheme is the leapfrog
+// kick-drift with u held at half a step behind q (u stands for u(t - h/2)); a step-size change
+// moves that offset, and the mean kick keeps it (variable-step Stormer-Verlet). A kick of h
+// instead changes the energy by (h - h_prev) / 2 x the contact power at the change: an undamped
+// ball dropped on the 1 ms plant bounced 5.6% higher every time (its impact at the 0.5 ms
+// touch-down sub-steps, its rebound at 1 ms).
 // The model must stay free of constraints (URDF trees have none).
 StepResult Plant::StepOwn() {
   SimTK::State& s = state_;
@@ -439,11 +447,14 @@ StepResult Plant::StepOwn() {
       system_.realize(s, Stage::Dynamics);
       matter_.calcAccelerationIgnoringConstraints(s, system_.getMobilityForces(s, Stage::Dynamics),
                                                   system_.getRigidBodyForces(s, Stage::Dynamics), udot_, A_GB_);
-      if (implicit_) ImplicitContact(s, h);
-      s.updU() += h * udot_;
+      // The kick: this step's h, or after a step of another size their mean (below).
+      const double kick = last_step_ > 0 ? 0.5 * (last_step_ + h) : h;
+      if (implicit_) ImplicitContact(s, kick, h);
+      s.updU() += kick * udot_;
       matter_.multiplyByN(s, false, s.getU(), qdot_);
       s.updQ() += h * qdot_;
       s.updTime() += h;
+      last_step_ = h;
       if (base_quaternion_ >= 0) {
         // The free base's quaternion back onto the unit sphere (what normalizeQuaternions does
         // for this model, without its extra Position realization: measured 44k instructions).
@@ -488,7 +499,7 @@ bool Plant::TouchingDown() {
 
 // The linearly implicit contact (plant.h notes): adds M^-1 J' dF to udot_, so that u + h udot_
 // is the step with the contact forces at the end-of-step velocity and position.
-void Plant::ImplicitContact(const SimTK::State& s, double h) {
+void Plant::ImplicitContact(const SimTK::State& s, double kick, double h) {
   Implicit& im = *implicit_;
   const int nf = NumFeet();
   im.active.clear();
@@ -563,7 +574,7 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
       D[k] = (c.normal_damping / c.normal_force) * c.force_G * ~SimTK::Vec3(n) + c_t * tt;
       // J udot with the reused J rows (the station moves little between refreshes).
       const int sk = im.slot[foot];
-      for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = h * im.J.row(3 * sk + a).dot(udot);
+      for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = kick * im.J.row(3 * sk + a).dot(udot);
       // With sim.implicit_stiffness the stiffness too, at the end-of-step position x + h v+ (by
       // default the springs stay explicit, as semi-explicit Euler treats them: plant.h). The anchor
       // spring is stretched by
@@ -588,10 +599,10 @@ void Plant::ImplicitContact(const SimTK::State& s, double h) {
           for (int b = 0; b < 3; ++b) {
             double w_d = 0;  // (W D)_{ab} of block (k, l)
             for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
-            im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + h * w_d;
+            im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + kick * w_d;
           }
         for (int a = 0; a < 3; ++a)
-          for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= h * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
+          for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= kick * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
       }
     }
     im.dv = im.A.partialPivLu().solve(im.rhs);

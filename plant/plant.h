@@ -46,7 +46,12 @@
 // A tick that holds a touch-down (a foot reaching the ground within it, or in its first
 // sim.touchdown_time of contact) is split into sim.touchdown_substeps steps: a 1 ms step
 // resolves the ~6 ms Hertz impact of a swinging foot coarsely (the foot skids on a jumpy normal
-// force). In a trot that is ~5% of the ticks (`gaitlab bench` prints evaluations per tick).
+// force). In a trot that is 5-15% of the ticks (`gaitlab bench` prints evaluations per tick).
+// The window (10 ms) outlasts a bouncing foot's contact: the change back to 1 ms steps, where
+// it falls inside a contact oscillation, moves its energy by O((h w)^2) (the leapfrog's
+// modified energy depends on h; the mean kick of StepOwn takes out the O(h) part), always at
+// the same phase of each bounce: an undamped 1 kg ball dropped 5 cm gained 13% of its energy
+// over nine bounces with a 5 ms window, and keeps its apex within 0.4% with 10 ms.
 // sim.sliding_substeps does the same for a tick that starts with a foot's anchor sliding (off by
 // default: where feet reach the cone often, as HyQ's in the closed loop at 1 m/s, it costs about
 // half the speed; README, "Contact accuracy at 1 ms").
@@ -212,7 +217,7 @@ class Plant {
   void StateChanged();
   StepResult StepOwn();
   /// The implicit contact's change of udot_ in state s for a step h (notes at the top).
-  void ImplicitContact(const SimTK::State& s, double h);
+  void ImplicitContact(const SimTK::State& s, double kick, double h);
   bool TouchingDown();
   void AddSimbodyContact(const std::vector<ContactSphere>& spheres);
   StepResult CheckFinite(const SimTK::State& s) const;
@@ -242,6 +247,7 @@ class Plant {
   std::unique_ptr<SimTK::Integrator> integ_;
   bool integ_ready_ = false;
   long own_steps_ = 0;
+  double last_step_ = 0;  ///< s, StepOwn's last step (0: none since the state was set)
   SimTK::Vector qdot_, udot_;
   SimTK::Vector_<SimTK::SpatialVec> A_GB_;
   // Scratch of the const dynamics queries, reused so that the controller's per-tick queries do

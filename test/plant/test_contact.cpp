@@ -422,9 +422,9 @@ TEST(ContactSlide, APressedSledStopsAndSticksWhenTheAnchorsKeepUpWithItsSlip) {
 // sim.sliding_substeps: the implicit 1 ms plant (the default) takes that many steps in a tick
 // that starts with an anchor sliding and one otherwise (touch-down ticks are not split here). The
 // pressed sled of the test above slides for its first ~6 ms (v0 / 168 m/s^2) and then sticks, with
-// contact.stick_on_reversal; without it the anchors, updated every 1/3 ms, still miss the 0.06 ms
-// in which the slip is below the transition speed, and the sled slides back and forth for good
-// (the single 1 ms step catches it in its implicit solve: plant.h). Stuck, the sled rings on its
+// contact.stick_on_reversal and without it: the sub-steps' kicks follow the step-size changes
+// (plant.cpp, StepOwn), and a kick of the full step after each change once made this sled slide
+// back and forth for good without the rule. Stuck, the sled rings on its
 // anchor springs as the physics says: k_t = F_n / stick_length over a quarter of its mass per
 // foot, damping ratio c_t / (2 sqrt(k_t m)) = 0.23, so its speed decays as exp(-105 t / s) and
 // is below 1e-6 m/s only after ~0.15 s; 300 ticks leave it well below.
@@ -468,10 +468,12 @@ TEST(ContactSlide, TicksThatStartSlidingAreSplitIntoTheSlidingSubsteps) {
   EXPECT_LE(r.last_split, 20);  // stopped within the Coulomb time (6 ms) and a few ticks of ringing
   EXPECT_LT(r.final_speed, 1e-6);
   p.contact.stick_on_reversal = false;
-  const SplitTicks chatter = SledTicks(p, ticks);
-  std::printf("[measured] without: %d ticks split, speed %.1e m/s\n", chatter.split, chatter.final_speed);
-  EXPECT_GT(chatter.split, 0.9 * ticks);
-  EXPECT_GT(chatter.final_speed, 1e-3);
+  const SplitTicks without = SledTicks(p, ticks);
+  std::printf("[measured] without: %d ticks split (the last at tick %d), speed %.1e m/s\n", without.split,
+              without.last_split, without.final_speed);
+  EXPECT_GE(without.split, 2);
+  EXPECT_LE(without.last_split, 20);
+  EXPECT_LT(without.final_speed, 1e-6);
   p.sim.sliding_substeps = 1;  // and by default every tick is one step
   const SplitTicks plain = SledTicks(p, ticks);
   EXPECT_EQ(plain.single, ticks);
