@@ -15,6 +15,7 @@
 #include "plant/bench.h"
 #include "plant/plant.h"
 #include "plant/robot_model.h"
+#include "plant/scenarios.h"
 #include "test/plant/test_util.h"
 
 namespace gaitlab {
@@ -45,6 +46,38 @@ TEST(ImplicitContact, OneMillisecondTrotPatternIsStableOnHyqWhereExplicitIsNot) 
   EXPECT_FALSE(b.fell);
   EXPECT_GE(b.evals_per_tick, 1.0);
   EXPECT_LT(b.evals_per_tick, 1.2);
+}
+
+// A ball dropped 5 cm on the 1 ms plant bounces as the reference integrator says (rkm at 1e-8):
+// the springs are explicit, only the damping implicit, and a step-size change (the touch-down
+// sub-steps) kicks by the mean of the two steps (plant.cpp, StepOwn). Restitution within 0.005
+// of the reference for c = 0 ... 2 s/m (measured: within 0.0012); undamped, every apex over 3 s
+// within 1% of the drop height: no energy created. Backward Euler on the springs as well
+// (sim.implicit_stiffness) takes energy out that the physics keeps: restitution 0.03-0.26 low.
+TEST(ImplicitContact, DroppedBallReboundsAsTheReferenceIntegratorSays) {
+  const double R = 0.05, h0 = 0.05;
+  const auto model = test_util::Model(test_util::BallUrdf(1.0, R), "ball");
+  for (double c : {0.0, 0.2, 0.5, 1.0, 2.0}) {
+    PlantParams p = Implicit1ms();
+    p.contact.dissipation = c;
+    PlantParams ref = p;
+    ref.sim.integrator = "rkm";
+    ref.sim.accuracy = 1e-8;
+    PlantParams backward = p;
+    backward.sim.implicit_stiffness = true;
+    const DropResult d = RunDrop(model, p, h0, c == 0 ? 3.0 : 0.3);
+    const DropResult r = RunDrop(model, ref, h0, 0.3);
+    const DropResult b = RunDrop(model, backward, h0, 0.3);
+    ASSERT_TRUE(d.status.ok() && r.status.ok() && b.status.ok()) << "c = " << c;
+    std::printf("[measured] drop c=%.1f s/m: restitution 1 ms %.5f, rkm %.5f, springs implicit too %.5f\n", c,
+                d.restitution, r.restitution, b.restitution);
+    EXPECT_NEAR(d.restitution, r.restitution, 0.005) << "c = " << c;
+    EXPECT_LT(b.restitution, r.restitution - 0.02) << "c = " << c;
+    if (c == 0) {
+      ASSERT_GE(d.apex_heights.size(), 10u);
+      for (double apex : d.apex_heights) EXPECT_NEAR(apex, h0, 0.01 * h0);
+    }
+  }
 }
 
 // The stance slip of HyQ's trot pattern against rk3 (error-controlled, accuracy 1e-3) with the
