@@ -80,6 +80,48 @@ TEST(ImplicitContact, DroppedBallReboundsAsTheReferenceIntegratorSays) {
   }
 }
 
+// The 1 ms step's stability bound on the contact springs (gait/robot_defaults.h): with the
+// damping implicit and the spring explicit, v+ (1 + a) = v - (b / h) x, x+ = x + h v+ is stable
+// iff b < 4 + 2a (a = h c / m, b = h^2 k / m). A ball resting on the ground, its rotation held
+// by a huge inertia so that its contact is one tangential oscillator of the ball's mass on the
+// anchor spring (k = F_n / stick_length, c = k tangential_time), is nudged sideways at 0.1 mm/s:
+// with tangential_time = h / 10 the bound is b < 5; at b = 4.5 the nudge dies out (to 1e-21 of
+// it), at b = 5.5 it grows (eigenvalue -1.46 a step) until the friction cone caps it, ~40x the
+// nudge; with the springs implicit too (sim.implicit_stiffness) both die out.
+double NudgedBallGrowth(double b, bool implicit_stiffness) {
+  const double m = 1.0, R = 0.05, h = 1e-3, v0 = 1e-4;
+  const std::string urdf =
+      "<robot name=\"ball\"><link name=\"ball\"><inertial><origin xyz=\"0 0 0\"/><mass value=\"1\"/>"
+      "<inertia ixx=\"1000\" iyy=\"1000\" izz=\"1000\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>"
+      "<collision><geometry><sphere radius=\"0.05\"/></geometry></collision></link></robot>";
+  PlantParams p = Implicit1ms();
+  p.sim.implicit_stiffness = implicit_stiffness;
+  p.contact.tangential_time = h / 10;
+  const double W = 1 / m + R * R / 1000.0;  // the contact point's apparent inverse mass, tangential
+  p.contact.stick_length = h * h * W * m * p.sim.gravity / b;  // k = m g / stick_length
+  Plant plant(test_util::Model(urdf, "heavy_ball"), p);
+  plant.PlaceOnGround(0.0);
+  SettleAtStaticEquilibrium(plant);
+  plant.SetBaseVelocity(SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(v0, 0, 0)));
+  double late = 0;
+  for (int k = 0; k < 300; ++k) {
+    if (!plant.Step(SimTK::Vector(0)).ok()) return SimTK::Infinity;
+    if (k >= 280) late = std::max(late, std::abs(plant.BaseVelocity()[1][0]));
+  }
+  return late / v0;
+}
+
+TEST(ImplicitContact, ExplicitAnchorSpringIsStableUpToTheDerivedBound) {
+  const double stable = NudgedBallGrowth(4.5, false), unstable = NudgedBallGrowth(5.5, false);
+  const double backward_stable = NudgedBallGrowth(4.5, true), backward_unstable = NudgedBallGrowth(5.5, true);
+  std::printf("[measured] nudged ball, speed at 0.28-0.3 s / nudge: b = 4.5 %.2e, b = 5.5 %.2e; springs implicit "
+              "too %.2e / %.2e\n", stable, unstable, backward_stable, backward_unstable);
+  EXPECT_LT(stable, 1e-3);
+  EXPECT_GT(unstable, 10.0);
+  EXPECT_LT(backward_stable, 1e-3);
+  EXPECT_LT(backward_unstable, 1e-3);
+}
+
 // The stance slip of HyQ's trot pattern against rk3 (error-controlled, accuracy 1e-3) with the
 // same contact model and its anchors updated often enough for the sliding to converge
 // (kReferenceAnchorUpdates): the mean within 0.5 mm, the largest within 1.5 mm. Over 20 s, where
