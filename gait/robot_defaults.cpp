@@ -13,7 +13,8 @@ namespace gaitlab {
 namespace {
 
 // The semi-explicit Euler step's stability measure (header notes) at step h: the larger of the
-// normal and tangential contact oscillators' (a + b/2) / 2, 1 at the stability bound.
+// normal and tangential contact oscillators' (a + b/2) / 2 (explicit contact) or b / (4 + 2a)
+// (implicit damping), and the knee stop's; 1 at the stability bound.
 double StabilityCriterion(const RobotMeasures& m, const ContactParams& c, const LimitParams& limits, double radius,
                           double h, bool implicit_contact, bool implicit_stiffness) {
   const double F = m.foot_load;

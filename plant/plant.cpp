@@ -497,8 +497,9 @@ bool Plant::TouchingDown() {
   return out;
 }
 
-// The linearly implicit contact (plant.h notes): adds M^-1 J' dF to udot_, so that u + h udot_
-// is the step with the contact forces at the end-of-step velocity and position.
+// The linearly implicit contact (plant.h notes): adds M^-1 J' dF to udot_, so that u + kick udot_
+// is the step with the contact damping at the end-of-step velocity (with sim.implicit_stiffness
+// the springs too, at the end-of-step position x + h v+).
 void Plant::ImplicitContact(const SimTK::State& s, double kick, double h) {
   Implicit& im = *implicit_;
   const int nf = NumFeet();
@@ -576,9 +577,9 @@ void Plant::ImplicitContact(const SimTK::State& s, double kick, double h) {
       const int sk = im.slot[foot];
       for (int a = 0; a < 3; ++a) im.rhs(3 * k + a) = kick * im.J.row(3 * sk + a).dot(udot);
       // With sim.implicit_stiffness the stiffness too, at the end-of-step position x + h v+ (by
-      // default the springs stay explicit, as semi-explicit Euler treats them: plant.h). The anchor
-      // spring is stretched by
-      // h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force grows with the penetration,
+      // default the springs stay explicit, as semi-explicit Euler treats them: plant.h). The
+      // anchor spring is stretched by h v_t+ more (dF = -k_t h (I - n n') v+) and the Hertz force
+      // grows with the penetration,
       // dF_n/dd = 1.5 F_n / d, carrying the tangential force with it (dF = -(1.5 / d) F n' h v+).
       // The Hertz slope is taken at no less than 2% of the radius: at the first touch d -> 0 and
       // the tangent would overshoot. So dF = -KV - D dv with KV = K h v, D += h K.

@@ -16,7 +16,8 @@
 // The implicit contact integrates the foot contact damping linearly implicitly, at about one
 // evaluation per tick:
 //
-//   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -D (v+ - v), clamped to the force law,
+//   u+ = u + h udot(q, u) + h M^-1 J' dF,   dF = -D (v+ - v), clamped to the force law
+//   (h the step's kick, plant.cpp StepOwn),
 //
 // J stacking the station Jacobians of the contact points in contact, v = J u their velocities,
 // D the damping (ContactSample::normal_damping / tangential_damping, with the tangential force
@@ -30,7 +31,7 @@
 // D' = D + h K and a right-hand side - h W K h v: stable at any step, but backward Euler on the
 // springs, which damps each contact oscillation by a factor 1 / (1 + h^2 k / m) in energy per
 // step (an undamped ball barely bounces). That was the default until 2026-12-24: its light feet
-// slid too little at 1 ms (ANYmal B's trot-pattern stance slip 13.5 mm against rk3's 15.4,
+// slid too little at 1 ms (ANYmal B's trot-pattern stance slip 13.5 mm against rk3's 15.3,
 // bounces merged), and without the extra numerical damping they match (README, "Contact
 // accuracy at 1 ms").
 // W, J and M^-1 J' come from Simbody's operators (multiplyByStationJacobianTranspose,
