@@ -32,15 +32,22 @@ std::string SpeedHead(size_t i, size_t n, double v, int seed, bool replicated) {
   return buf;
 }
 
+// Whether the run's validation (learn.json's "validation") has its learned policy falling.
+bool ValidationFell(const TableSpeedRecord& r) {
+  return r.validation.is_object() && r.validation.contains("learned") && r.validation.at("learned").is_object() &&
+         r.validation.at("learned").value("fell", false);
+}
+
 // The warm start's initial policy in a speed's folder (table_job.h: initial_policy.json).
 std::string WarmStartFile(const std::string& dir) { return dir + "/initial_policy.json"; }
 
 // Learns (or resumes) one speed into `dir`; the record and the learned policy from memory.
 // `lower`: the policy learned at the next lower speed with the same seed (null for the first):
-// where the RCF default fails at `v` the run starts from it instead (WarmStartPolicy).
+// where the RCF default fails at `v`, or `warm` says so, the run starts from it instead
+// (WarmStartPolicy).
 TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const PlantParams& plant,
                             const TrotParams& trot, const TableJobOptions& o, double v, int seed,
-                            const std::string& dir, bool resume, const LearnedPolicy* lower,
+                            const std::string& dir, bool resume, const LearnedPolicy* lower, bool warm,
                             const std::function<void(const std::string&)>& log, LearnedPolicy* learned) {
   LearnOptions lo = o.learn;
   lo.speed = v;
@@ -56,17 +63,22 @@ TableSpeedRecord LearnSpeed(std::shared_ptr<const RobotModel> model, const Plant
   } else if (lower) {
     // The learner's own first check, made here first: the noiseless rollout of the initial policy
     // (the mean rollout of TrotLearner::RunUpdate's update 0). Deterministic, so a resumed table decides the same.
-    const TrotLearner probe(model, plant, trot, initial, lo);
     TrotSummary s0;
-    const TrotCost c0 = probe.Rollout(probe.space().ToVector(initial), 0, TrotCostWeights{}, nullptr, &s0);
-    if (c0.raw.fell) {
+    bool fails = warm;
+    if (!fails) {
+      const TrotLearner probe(model, plant, trot, initial, lo);
+      fails = probe.Rollout(probe.space().ToVector(initial), 0, TrotCostWeights{}, nullptr, &s0).raw.fell;
+    }
+    if (fails) {
       initial = WarmStartPolicy(lower->policy, lower->speed, v);
       start = warm_path;
       MakeDirectories(dir);
       initial.Save(warm_path);
-      log("the RCF default fails at " + FormatNumber(v, 3) + " m/s (" +
-          (s0.fell ? "fell at " + FormatNumber(s0.fall_time, 3) + " s" : std::string(StepStatusName(s0.status))) +
-          "): starting from " + lower->source + " with V and L scaled to it");
+      const std::string why =
+          warm ? "its learned policy fell in the validation"
+               : (s0.fell ? "fell at " + FormatNumber(s0.fall_time, 3) + " s" : std::string(StepStatusName(s0.status)));
+      log("the RCF default fails at " + FormatNumber(v, 3) + " m/s (" + why + "): starting from " + lower->source +
+          " with V and L scaled to it");
     }
   }
   // The one call of the learner (constructor, Run, outputs).
@@ -225,6 +237,7 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
     const std::string head = SpeedHead(i, n, v, seed, replicated);
     const bool finished = FileExists(dir + "/learn.json") && FileExists(dir + "/policy.json");
     const bool started = FileExists(dir + "/checkpoint.json");
+    const LearnedPolicy* lower = i >= static_cast<size_t>(o.replicates) ? &policies[i - o.replicates] : nullptr;
     if (finished || started)
       Require(o.resume, dir + " holds earlier work: pass --resume to continue the table, or choose another --out");
     if (finished) {
@@ -239,10 +252,18 @@ TableJobSummary RunTableJob(std::shared_ptr<const RobotModel> model, const Plant
       }
       log(head + "learning" + eta);
       const auto s0 = Clock::now();
-      const LearnedPolicy* lower = i >= static_cast<size_t>(o.replicates) ? &policies[i - o.replicates] : nullptr;
-      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, seed, dir, started, lower, log, &policies[i]));
+      s.speeds.push_back(LearnSpeed(model, plant, trot, o, v, seed, dir, started, lower, false, log, &policies[i]));
       learned_time += SecondsSince(s0);
       ++learned_now;
+    }
+    // Learned from the RCF default but falling in its validation: learned again from the lower
+    // speed's policy (the first run deleted, so that a resumed table decides the same).
+    if (lower && s.speeds.back().start == "rcf default" && ValidationFell(s.speeds.back())) {
+      log(head + "its policy learned from the RCF default fell in the validation: learning again");
+      std::filesystem::remove_all(dir);
+      const auto s0 = Clock::now();
+      s.speeds.back() = LearnSpeed(model, plant, trot, o, v, seed, dir, false, lower, true, log, &policies[i]);
+      learned_time += SecondsSince(s0);
     }
     const TableSpeedRecord& rec = s.speeds.back();
     char buf[96];

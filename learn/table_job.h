@@ -7,10 +7,16 @@
 //                          learn.seed + 1, ...; the speed model takes their scatter as the
 //                          learning noise (learn/speed_model.h)
 //   policies/.../initial_policy.json  only where the speed's RCF default fails (falls in its
-//                          noiseless first rollout, which the learner refuses to start from): the
-//                          policy learned at the next lower speed (same seed), its V and L scaled
-//                          by the speed ratio (WarmStartPolicy), which that speed learned from
-//                          instead (`gaitlab learn --params initial_policy.json` repeats it)
+//                          noiseless first rollout, which the learner refuses to start from, or
+//                          the policy learned from it falls in its validation run): the policy
+//                          learned at the next lower speed (same seed), its V and L scaled by the
+//                          speed ratio (WarmStartPolicy), which that speed learned from instead
+//                          (`gaitlab learn --params initial_policy.json` repeats it). A run from
+//                          the RCF default whose validation fell is deleted and learned again
+//                          from the warm start; the log says so. (ANYmal B at 1.6 m/s, Fr 0.7:
+//                          its RCF default trots 18.8% slow with 0.29 rad of roll, and PI2's mean
+//                          from it went from cost 5.0 to 16.7 and fell at 12.8 s of its 20 s
+//                          validation.)
 //   model.json             the speed model (learn/speed_model.h) over the policies its screen keeps
 //   gait_table.json, .csv  the model on its grid (learn/gait_table.h)
 //   plots/                 the gait table's data files and PNGs (PlotGaitTable)

@@ -207,6 +207,55 @@ TEST(TableJobReplicates, EachSpeedIsLearnedWithEverySeedAndTheModelSeesTheReplic
   fs::remove_all(out);
 }
 
+// A speed whose policy learned from the RCF default falls in its validation is learned again
+// from the lower speed's policy (WarmStartPolicy), its first run deleted. HyQ at 15% of its
+// effort limits, 3 s episodes (the RCF default's first rollout stands) and one update: the
+// policies learned from the RCF default at 0.5 and 1.5 m/s fall in the 10 s validation (the
+// RCF default itself trots 10 s at 0.5 m/s and falls at 8.2 s at 1.5 m/s). Every speed
+// learned from the RCF default validated without a fall, every retried one started from the
+// lower speed's final policy carried to its speed, and at least one was retried.
+TEST(TableJobRetry, AFallingValidationIsLearnedAgainFromTheLowerSpeed) {
+  const std::string out = ::testing::TempDir() + "/gaitlab_table_retry_" + std::to_string(::getpid());
+  fs::remove_all(out);
+  std::vector<std::string> log;
+  TableJobOptions o = TinyJob(out, &log);
+  o.speeds = {0.3, 0.5, 1.5};
+  o.learn.updates = 1;
+  o.learn.validate = 10;
+  o.fit.screen = false;  // the speed model over these crippled runs is not what is tested
+  PlantParams plant;
+  plant.limits.effort_fraction = 0.15;
+  const TableJobSummary s = RunTableJob(Hyq(), plant, TrotParams{}, o);
+  ASSERT_EQ(s.speeds.size(), 3u);
+  const Json table = ReadJsonFile(out + "/table.json");
+  int retried = 0;
+  for (size_t i = 0; i < s.speeds.size(); ++i) {
+    const TableSpeedRecord& r = s.speeds[i];
+    const std::string dir = SpeedDir(out + "/policies", r.speed);
+    const bool fell = r.validation.at("learned").at("fell").get<bool>();
+    EXPECT_EQ(table.at("speeds").at(i).at("start"), r.start) << r.speed;
+    if (r.start == "rcf default") {
+      EXPECT_FALSE(fell) << r.speed << " m/s fell in its validation and was kept";
+      EXPECT_FALSE(FileExists(dir + "/initial_policy.json")) << r.speed;
+      continue;
+    }
+    ASSERT_GT(i, 0u);
+    ++retried;
+    EXPECT_EQ(r.start, dir + "/initial_policy.json") << r.speed;
+    const double from = s.speeds[i - 1].speed;
+    const std::string lower_path = SpeedDir(out + "/policies", from) + "/policy.json";
+    TrotPolicy lower;
+    lower.FromJsonValue(ReadJsonFile(lower_path), lower_path);
+    EXPECT_EQ(ReadJsonFile(dir + "/initial_policy.json"), WarmStartPolicy(lower, from, r.speed).ToJsonValue()) << r.speed;
+  }
+  EXPECT_GE(retried, 1);
+  const int logged = static_cast<int>(std::count_if(log.begin(), log.end(), [](const std::string& l) {
+    return l.find("fell in the validation: learning again") != std::string::npos;
+  }));
+  EXPECT_EQ(logged, retried);
+  fs::remove_all(out);
+}
+
 // The warm start of a speed whose RCF default fails: the lower speed's learned policy with the
 // stride's speed and length scaled by the speed ratio, everything else as learned.
 TEST(TableJobWarmStart, ScalesVAndLAndKeepsTheRest) {
