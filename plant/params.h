@@ -5,16 +5,17 @@
 // * Penetration too deep / robot sinks: raise contact.stiffness (E*, Pa). Static penetration of
 //   a sphere of radius R under load F is d = (3F / (4 E* sqrt(R)))^(2/3). HyQ (84.8 kg, feet
 //   R = 0.02175 m, ~208 N per foot standing) at the default E* = 1e7 Pa: d = 2.3 mm.
-//   Stiffer ground shortens the contact time constant; with the default fixed 0.5 ms step keep
-//   E* <= ~5e7 Pa for HyQ-sized robots, or lower sim.step (or integrate the contact implicitly).
+//   Stiffer ground shortens the contact time constant; the 1 ms step's springs stay stable while
+//   h^2 k / m < 4 + 2 h c / m on the lightest foot (gait/robot_defaults.h; `gaitlab info` prints
+//   the measure), so for much stiffer ground lower sim.step.
 // * Bounces too lively: raise contact.dissipation (Hunt-Crossley c, s/m; restitution ~ 1 - c v).
 // * Feet creep while they should stick: lower contact.stick_length (the elastic anchor's
 //   deflection at full friction is mu * stick_length). Feet chatter: raise it or
 //   contact.tangential_time.
-// * Simulation slow: the default (semi_explicit_euler, sim.step = 0.5 ms, explicit contact)
-//   takes two dynamics evaluations per 1 ms control tick; at 1 ms a light shank's explicit
-//   contact damping goes unstable. `--set sim.implicit_contact=true --set sim.step=0.001`
-//   integrates the contact linearly implicitly at about one evaluation per tick (plant.h;
+// * Speed: the default (semi_explicit_euler at sim.step = 1 ms, the contact damping linearly
+//   implicit) takes about one dynamics evaluation per 1 ms control tick (touch-down ticks two);
+//   `--set sim.implicit_contact=false --set sim.step=0.0005`, the explicit contact, needs 0.5 ms
+//   and two (at 1 ms a light shank's explicit contact damping goes unstable; plant.h;
 //   `gaitlab bench` compares both). Error-controlled integrators (rk3, rkm) are for accuracy checks.
 #pragma once
 

@@ -126,7 +126,9 @@ TEST(ImplicitContact, ExplicitAnchorSpringIsStableUpToTheDerivedBound) {
 // same contact model and its anchors updated often enough for the sliding to converge
 // (kReferenceAnchorUpdates): the mean within 0.5 mm, the largest within 1.5 mm. Over 20 s, where
 // the references agree (ANYmal B: rk3 and the 0.1 ms plant within 0.11 mm; over 5 s a touch-down
-// bounce more or less moves the mean by ~1 mm); figures in the README.
+// bounce more or less moves the mean by ~1 mm): 3.32 against 2.89 mm mean, 4.48 against 4.39
+// largest (the springs implicit too: 2.57 mean, an under-slip of the same size); ANYmal B and
+// Solo12 in the README (`gaitlab bench --compare rk3`, 20 s: -0.07 and +0.22 mm).
 TEST(ImplicitContact, TrotPatternStanceSlipIsNearTheRk3Reference) {
   PlantParams rk3;
   rk3.sim.integrator = "rk3";
