@@ -602,8 +602,9 @@ void Plant::ImplicitContact(const SimTK::State& s, double kick, double h) {
             for (int c = 0; c < 3; ++c) w_d += im.W(3 * sk + a, 3 * sl + c) * D[l](c, b);
             im.A(3 * k + a, 3 * l + b) = (k == l && a == b ? 1.0 : 0.0) + kick * w_d;
           }
-        for (int a = 0; a < 3; ++a)
-          for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= kick * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
+        if (params_.sim.implicit_stiffness)  // KV is zero with the springs explicit
+          for (int a = 0; a < 3; ++a)
+            for (int c = 0; c < 3; ++c) im.rhs(3 * k + a) -= kick * im.W(3 * sk + a, 3 * sl + c) * KV[l][c];
       }
     }
     im.dv = im.A.partialPivLu().solve(im.rhs);
